@@ -1,0 +1,103 @@
+#include "ipt/common/cli.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "ipt/common/log.hpp"
+
+#ifndef IPT_VERSION_STRING
+#define IPT_VERSION_STRING "0.0.0"
+#endif
+
+namespace ipt::cli {
+
+namespace fs = std::filesystem;
+
+std::string resolve_profiles_path(const std::string& explicit_path) {
+  if (!explicit_path.empty()) return explicit_path;
+  if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env && *env) return env;
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    // build/bin/ipt-x -> ../../deploy/qos/profiles.xml ; install prefix/bin -> ../share/ipt/...
+    for (const fs::path& cand : {exe.parent_path() / "../../deploy/qos/profiles.xml",
+                                 exe.parent_path() / "../share/ipt/qos/profiles.xml"}) {
+      if (fs::exists(cand, ec)) return fs::weakly_canonical(cand, ec).string();
+    }
+  }
+#ifdef IPT_SOURCE_DIR
+  // Out-of-tree build directories: fall back to the checkout the binary was built from.
+  const fs::path src = fs::path(IPT_SOURCE_DIR) / "deploy/qos/profiles.xml";
+  if (fs::exists(src, ec)) return src.string();
+#endif
+  return "";
+}
+
+Program::Program(std::string name, std::string description, const config::Schema* schema)
+    : name_(std::move(name)), schema_(schema), app_(std::make_unique<CLI::App>(description, name_)) {
+  app_->set_version_flag("--version", std::string(name_) + " " + IPT_VERSION_STRING);
+  if (schema_ != nullptr) {
+    app_->add_option("--config", options_.config_path, "YAML configuration file")
+        ->check(CLI::ExistingFile);
+    app_->add_flag("--print-config", print_config_,
+                   "Print every parameter with its default, range and unit as commented YAML, then exit");
+  }
+  app_->add_option("--profiles", options_.profiles_path, "Fast DDS XML profiles file")
+      ->check(CLI::ExistingFile);
+  app_->add_option("--log-level", options_.log_level, "trace|debug|info|warn|error|off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  if (const char* env = std::getenv("IPT_DOMAIN_ID"); env && *env) {
+    options_.domain_id = std::atoi(env);
+  }
+  app_->add_option("--domain", options_.domain_id, "DDS domain id (env IPT_DOMAIN_ID)")
+      ->check(CLI::Range(0, 232));
+}
+
+int Program::run(int argc, char** argv, const std::function<int(const Context&)>& body) {
+  try {
+    app_->parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app_->exit(e);  // --help / --version: prints, exit 0
+  } catch (const CLI::ParseError& e) {
+    std::cerr << name_ << ": " << e.what() << "\n"
+              << "Run with --help for usage.\n";
+    return kExitUsage;
+  }
+  try {
+    log::setup(name_, options_.log_level);
+  } catch (const std::exception& e) {
+    std::cerr << name_ << ": " << e.what() << "\n";
+    return kExitUsage;
+  }
+  options_.profiles_path = resolve_profiles_path(options_.profiles_path);
+
+  static const config::Schema kEmpty;
+  const config::Schema& schema = schema_ ? *schema_ : kEmpty;
+  std::optional<config::Config> cfg;
+  try {
+    cfg = options_.config_path.empty() ? config::Config::defaults(schema)
+                                       : config::Config::load_file(schema, options_.config_path);
+  } catch (const config::ConfigError& e) {
+    spdlog::critical("invalid config: {}", e.what());
+    return kExitConfig;
+  }
+  if (print_config_) {
+    std::cout << schema.to_yaml();
+    return kExitOk;
+  }
+  try {
+    return body(Context{options_, *cfg});
+  } catch (const config::ConfigError& e) {
+    spdlog::critical("invalid config: {}", e.what());
+    return kExitConfig;
+  } catch (const std::exception& e) {
+    spdlog::critical("fatal: {}", e.what());
+    return kExitSoftware;
+  }
+}
+
+}  // namespace ipt::cli

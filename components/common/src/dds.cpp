@@ -1,0 +1,59 @@
+#include "ipt/dds/dds.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <set>
+
+namespace ipt::dds {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+
+void load_profiles(const std::string& path) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (path.empty()) throw EntityError("no Fast DDS profiles file given (use --profiles FILE)");
+  if (loaded.count(path) != 0) return;
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw EntityError("cannot load Fast DDS profiles file '" + path + "'");
+  }
+  loaded.insert(path);
+}
+
+Participant::Participant(const std::string& profiles_path, int domain_id, const std::string& name,
+                         const std::string& participant_profile)
+    : name_(name) {
+  load_profiles(profiles_path);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(participant_profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw EntityError("participant profile '" + participant_profile + "' not found in " +
+                      profiles_path);
+  }
+  qos.name(name);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+  if (participant_ == nullptr) {
+    throw EntityError("cannot create participant '" + name + "' on domain " +
+                      std::to_string(domain_id) + " with profile '" + participant_profile + "'");
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    factory->delete_participant(participant_);
+    throw EntityError("cannot create publisher/subscriber of participant '" + name + "'");
+  }
+  spdlog::debug("participant '{}' on domain {} (profile {})", name, domain_id, participant_profile);
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  // Writers and readers are owned by their RAII wrappers and gone by now; remove the rest.
+  if (participant_->delete_contained_entities() != ReturnCode_t::RETCODE_OK) {
+    spdlog::warn("participant '{}': could not delete all contained entities", name_);
+  }
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+}  // namespace ipt::dds

@@ -1,0 +1,127 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  QoS roles of the IPT alignment system (one file; an operator may replace it).
+  Components create every writer/reader by role profile name:
+    stream_*      best effort, keep last 5, deadline 1 s: high-rate signals where the newest sample
+                  is all that matters and a silent source must be noticed.
+    command_*     reliable, volatile, keep last 32: every command has an id and is answered, so a lost
+                  sample is retried by the requester and a duplicate is harmless. Fast heartbeats
+                  (100 ms, not the 3 s default) so a lost sample is repaired within a few hundred ms.
+    state_*       reliable, transient local, keep last 1 per instance: a late joiner sees the current
+                  state of every vehicle/node at once.
+    field_link_*  reliable, transient local, keep last 64: data that crosses the slow lossy radio
+                  backhaul; faster heartbeats and NACK responses, bounded history.
+  Used on one host and for tests. The multi-host profiles (discovery server, no multicast) live in
+  deploy/qos/field-profiles.xml.
+-->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <participant profile_name="ipt_participant" is_default_profile="true">
+    <rtps>
+      <builtin>
+        <discovery_config>
+          <leaseDuration><sec>10</sec></leaseDuration>
+          <leaseAnnouncement><sec>2</sec></leaseAnnouncement>
+        </discovery_config>
+      </builtin>
+    </rtps>
+  </participant>
+
+  <data_writer profile_name="stream_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>1</sec></period></deadline>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="stream_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>1</sec></period></deadline>
+    </qos>
+  </data_reader>
+
+  <data_writer profile_name="command_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>5000000</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="command_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>5000000</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
+  <data_writer profile_name="state_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>5000000</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="state_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>5000000</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
+  <data_writer profile_name="field_link_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>10000000</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="field_link_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>10000000</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+</profiles>

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Every ipt-* executable in BIN_DIR answers --help and --version (exit 0), rejects an unknown flag
+# (exit 64) and an invalid config file (exit 78) with a message naming the problem.
+set -u
+bin_dir=${1:?usage: cli_convention_test.sh BIN_DIR}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+printf 'this_key_does_not_exist_anywhere: 1\n' > "$tmp/bad.yaml"
+fail=0
+count=0
+for exe in "$bin_dir"/ipt-*; do
+  [ -x "$exe" ] || continue
+  name=$(basename "$exe")
+  count=$((count + 1))
+  timeout 10 "$exe" --help > "$tmp/out" 2>&1; rc=$?
+  [ $rc -eq 0 ] || { echo "FAIL $name --help: exit $rc"; fail=1; }
+  timeout 10 "$exe" --version > "$tmp/out" 2>&1; rc=$?
+  if [ $rc -ne 0 ] || ! grep -q "$name" "$tmp/out"; then echo "FAIL $name --version: exit $rc: $(cat "$tmp/out")"; fail=1; fi
+  timeout 10 "$exe" --no-such-flag-xyz > "$tmp/out" 2>&1; rc=$?
+  [ $rc -eq 64 ] || { echo "FAIL $name unknown flag: exit $rc (want 64)"; fail=1; }
+  # Tools with subcommands need one after the top-level options: take the first listed.
+  sub=$(timeout 10 "$exe" --help 2>/dev/null | awk '/^Subcommands:/{f=1;next} f&&NF{print $1; exit}')
+  timeout 10 "$exe" --config "$tmp/bad.yaml" $sub > "$tmp/out" 2>&1; rc=$?
+  if [ $rc -ne 78 ] || ! grep -q "this_key_does_not_exist_anywhere" "$tmp/out"; then
+    echo "FAIL $name invalid config: exit $rc (want 78 naming the key): $(head -c 300 "$tmp/out")"; fail=1
+  fi
+  [ $fail -eq 0 ] && echo "ok   $name"
+done
+[ $count -gt 0 ] || { echo "FAIL no executables in $bin_dir"; exit 1; }
+exit $fail
