@@ -1,0 +1,122 @@
+// ipt-launch: starts and supervises the components of one host from a launch manifest.
+//   ipt-launch deploy/sim-local.yaml [--host local] [--until mission] [--domain 30]
+//              [--only a,b | --exclude a,b] [--config-for NAME=FILE] [--arg NAME=ARG] [--dry-run]
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "ipt/common/cli.hpp"
+#include "ipt/launch/manifest.hpp"
+#include "ipt/launch/supervisor.hpp"
+
+namespace {
+
+ipt::config::Schema launch_schema() {
+  ipt::config::Schema s;
+  s.add_string("host", "local", "Host whose components this launcher starts (overridden by --host)");
+  s.add_string("bin_dir", "", "Folder searched first for bare executable names; empty = the launcher's own folder");
+  return s;
+}
+
+std::vector<std::string> split(const std::string& text, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char ch : text) {
+    if (ch == sep) {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += ch;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+// "NAME=VALUE" -> (NAME, VALUE); throws CLI-style usage errors as ConfigError-free runtime errors.
+std::pair<std::string, std::string> name_value(const std::string& text, const char* flag) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw CLI::ValidationError(flag, "expected NAME=VALUE, got '" + text + "'");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const ipt::config::Schema schema = launch_schema();
+  ipt::cli::Program prog("ipt-launch", "Start and supervise the IPT components of one host from a launch manifest",
+                         &schema);
+  std::string manifest_path, host, until, only, exclude;
+  std::vector<std::string> config_for, extra_args;
+  bool dry_run = false;
+  auto& app = prog.app();
+  app.add_option("manifest", manifest_path, "Launch manifest (YAML), e.g. deploy/sim-local.yaml");
+  app.add_option("--host", host, "Start the components of this host (default: config 'host', 'local')");
+  app.add_option("--until", until, "Exit when this component ends for good, returning its exit code");
+  app.add_option("--only", only, "Comma-separated component names to start (default all of the host)");
+  app.add_option("--exclude", exclude, "Comma-separated component names not to start");
+  app.add_option("--config-for", config_for, "NAME=FILE: use FILE as that component's config");
+  app.add_option("--arg", extra_args, "NAME=ARG: append ARG to that component's arguments (repeatable)");
+  app.add_flag("--dry-run", dry_run, "Print the command lines and exit");
+  return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
+    if (manifest_path.empty()) {
+      std::cerr << "ipt-launch: a manifest file is required (see --help)\n";
+      return ipt::cli::kExitUsage;
+    }
+    const ipt::launch::Manifest manifest = ipt::launch::load_manifest_file(manifest_path);
+    if (host.empty()) host = ctx.config.get_string("host");
+    ipt::launch::SupervisorOptions opts;
+    opts.bin_dir = ctx.config.get_string("bin_dir");
+    if (opts.bin_dir.empty()) {
+      std::error_code ec;
+      opts.bin_dir = std::filesystem::read_symlink("/proc/self/exe", ec).parent_path().string();
+    }
+    // Only forward --domain when it was chosen explicitly (flag or IPT_DOMAIN_ID).
+    if (app.count("--domain") > 0 || std::getenv("IPT_DOMAIN_ID") != nullptr) opts.domain_id = ctx.options.domain_id;
+    if (app.count("--log-level") > 0) opts.log_level = ctx.options.log_level;
+    opts.until = until;
+    for (const auto& cf : config_for) {
+      auto [n, v] = name_value(cf, "--config-for");
+      if (manifest.find(n) == nullptr) throw ipt::config::ConfigError("--config-for: no component '" + n + "' in " + manifest_path);
+      opts.config_overrides[n] = std::filesystem::absolute(v).string();
+    }
+    for (const auto& a : extra_args) {
+      auto [n, v] = name_value(a, "--arg");
+      if (manifest.find(n) == nullptr) throw ipt::config::ConfigError("--arg: no component '" + n + "' in " + manifest_path);
+      opts.extra_args[n].push_back(v);
+    }
+    const auto only_list = split(only, ',');
+    const auto excl_list = split(exclude, ',');
+    for (const auto& n : only_list) {
+      if (manifest.find(n) == nullptr) throw ipt::config::ConfigError("--only: no component '" + n + "' in " + manifest_path);
+    }
+    std::vector<ipt::launch::ComponentSpec> selected;
+    for (const auto& c : manifest.components) {
+      if (c.host != host) continue;
+      if (!only_list.empty() && std::find(only_list.begin(), only_list.end(), c.name) == only_list.end()) continue;
+      if (std::find(excl_list.begin(), excl_list.end(), c.name) != excl_list.end()) continue;
+      selected.push_back(c);
+    }
+    if (selected.empty()) {
+      std::string hosts;
+      for (const auto& h : manifest.hosts()) hosts += (hosts.empty() ? "" : ", ") + h;
+      throw ipt::config::ConfigError("no component of " + manifest_path + " runs on host '" + host +
+                                     "' (hosts in the manifest: " + hosts + ")");
+    }
+    if (!until.empty() && std::none_of(selected.begin(), selected.end(), [&](const auto& c) { return c.name == until; })) {
+      throw ipt::config::ConfigError("--until " + until + ": not among the components started on host '" + host + "'");
+    }
+    ipt::launch::Supervisor sup(selected, opts);
+    if (dry_run) {
+      for (const auto& c : selected) {
+        std::cout << c.name << ":";
+        for (const auto& a : sup.command_line(c)) std::cout << " " << a;
+        std::cout << "  # restart " << ipt::launch::to_string(c.restart.policy) << " max " << c.restart.max_restarts << "\n";
+      }
+      return 0;
+    }
+    return sup.run();
+  });
+}

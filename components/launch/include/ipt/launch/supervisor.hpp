@@ -1,0 +1,62 @@
+// Starts the components of one host as child processes and supervises them.
+//
+// Each child runs in its own process group (so a terminal's Ctrl-C reaches only the launcher,
+// which then stops the children in order) and gets PR_SET_PDEATHSIG=SIGTERM (so a launcher killed
+// with SIGKILL does not leave orphans). Its stdout and stderr lines are re-emitted on the
+// launcher's stdout and stderr prefixed with "[name] ".
+//
+// Restart: policy on-failure restarts after a nonzero exit or a death by signal, at most
+// max_restarts times, after delay_s. Never after exit 64 (usage), 78 (invalid config) or 127
+// (executable not found): restarting cannot fix those.
+//
+// Stop (SIGINT/SIGTERM to the launcher, or the --until component ended): SIGTERM to every child's
+// group, then SIGKILL to whatever is left after the largest stop_timeout_s.
+#pragma once
+
+#include <sys/types.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "ipt/launch/manifest.hpp"
+
+namespace ipt::launch {
+
+struct SupervisorOptions {
+  std::string bin_dir;           // where bare executable names are looked up first
+  int domain_id{-1};             // >= 0: passed as --domain N and IPT_DOMAIN_ID to every child
+  std::string log_level;         // non-empty: passed as --log-level to every child
+  std::string until;             // non-empty: stop everything when this component ends for good
+  std::map<std::string, std::vector<std::string>> extra_args;  // per component, appended
+  std::map<std::string, std::string> config_overrides;         // per component: replaces config
+};
+
+class Supervisor {
+ public:
+  Supervisor(std::vector<ComponentSpec> components, SupervisorOptions options);
+  ~Supervisor();
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+
+  // argv of a component (argv[0] = resolved executable path or bare name for PATH lookup).
+  std::vector<std::string> command_line(const ComponentSpec& c) const;
+
+  // Runs until shutdown is requested, the --until component ends, or every component has ended
+  // for good. Returns: the --until component's exit code (128 + signal if killed); otherwise 0
+  // when every component exited 0 or the launcher was asked to stop, else the first nonzero code.
+  int run();
+
+ private:
+  struct Child;
+  void start(Child& c);
+  void pump(int timeout_ms);
+  void reap();
+  void stop_all();
+  void emit(Child& c, int stream, bool flush_partial);
+
+  std::vector<Child> children_;
+  SupervisorOptions options_;
+};
+
+}  // namespace ipt::launch

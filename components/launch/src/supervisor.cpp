@@ -1,0 +1,290 @@
+#include "ipt/launch/supervisor.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+#include "ipt/common/shutdown.hpp"
+#include "ipt/common/time.hpp"
+
+namespace ipt::launch {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr int kExitUsage = 64;
+constexpr int kExitConfig = 78;
+constexpr int kExitNotFound = 127;
+
+void set_nonblocking(int fd) { fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK); }
+}  // namespace
+
+struct Supervisor::Child {
+  ComponentSpec spec;
+  pid_t pid{-1};
+  int fd[2]{-1, -1};        // read ends of the child's stdout, stderr
+  std::string partial[2];   // bytes after the last newline
+  int restarts{0};
+  bool final{false};        // ended and will not be restarted
+  int exit_code{0};         // 128 + signal when killed
+  double restart_at_s{-1};  // monotonic time of a pending restart
+};
+
+Supervisor::Supervisor(std::vector<ComponentSpec> components, SupervisorOptions options)
+    : options_(std::move(options)) {
+  for (auto& c : components) {
+    Child ch;
+    ch.spec = std::move(c);
+    if (auto it = options_.config_overrides.find(ch.spec.name); it != options_.config_overrides.end()) {
+      ch.spec.config = it->second;
+    }
+    children_.push_back(std::move(ch));
+  }
+}
+
+Supervisor::~Supervisor() {
+  for (auto& c : children_) {
+    for (int& f : c.fd) {
+      if (f >= 0) close(f);
+      f = -1;
+    }
+  }
+}
+
+std::vector<std::string> Supervisor::command_line(const ComponentSpec& c) const {
+  std::vector<std::string> argv;
+  std::string exe = c.executable;
+  if (exe.find('/') == std::string::npos && !options_.bin_dir.empty()) {
+    std::error_code ec;
+    const fs::path cand = fs::path(options_.bin_dir) / exe;
+    if (fs::exists(cand, ec)) exe = cand.string();
+  }
+  argv.push_back(exe);
+  if (!c.config.empty()) argv.insert(argv.end(), {"--config", c.config});
+  if (!c.profiles.empty()) argv.insert(argv.end(), {"--profiles", c.profiles});
+  if (options_.domain_id >= 0) argv.insert(argv.end(), {"--domain", std::to_string(options_.domain_id)});
+  if (!options_.log_level.empty()) argv.insert(argv.end(), {"--log-level", options_.log_level});
+  argv.insert(argv.end(), c.args.begin(), c.args.end());
+  if (auto it = options_.extra_args.find(c.name); it != options_.extra_args.end()) {
+    argv.insert(argv.end(), it->second.begin(), it->second.end());
+  }
+  return argv;
+}
+
+void Supervisor::start(Child& c) {
+  const std::vector<std::string> argv_s = command_line(c.spec);
+  int out[2], err[2];
+  if (pipe(out) != 0 || pipe(err) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    // Child: only async-signal-safe calls until exec.
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);  // launcher died between fork and prctl
+    dup2(out[1], STDOUT_FILENO);
+    dup2(err[1], STDERR_FILENO);
+    close(out[0]); close(out[1]); close(err[0]); close(err[1]);
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    signal(SIGPIPE, SIG_DFL);
+    for (const auto& [k, v] : c.spec.env) setenv(k.c_str(), v.c_str(), 1);
+    if (options_.domain_id >= 0) setenv("IPT_DOMAIN_ID", std::to_string(options_.domain_id).c_str(), 1);
+    std::vector<char*> argv;
+    for (const auto& a : argv_s) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execvp(argv[0], argv.data());
+    const std::string msg = "cannot execute '" + argv_s[0] + "': " + std::strerror(errno) + "\n";
+    (void)!write(STDERR_FILENO, msg.data(), msg.size());
+    _exit(kExitNotFound);
+  }
+  setpgid(pid, pid);  // also from the parent, so the group exists before we ever signal it
+  close(out[1]);
+  close(err[1]);
+  for (int& f : c.fd) {
+    if (f >= 0) close(f);
+  }
+  c.fd[0] = out[0];
+  c.fd[1] = err[0];
+  set_nonblocking(c.fd[0]);
+  set_nonblocking(c.fd[1]);
+  c.pid = pid;
+  c.restart_at_s = -1;
+  std::string line;
+  for (const auto& a : argv_s) line += (line.empty() ? "" : " ") + a;
+  spdlog::info("started {} (pid {}): {}", c.spec.name, pid, line);
+}
+
+void Supervisor::emit(Child& c, int stream, bool flush_partial) {
+  std::string& buf = c.partial[stream];
+  FILE* out = stream == 0 ? stdout : stderr;
+  std::size_t start = 0;
+  for (std::size_t nl; (nl = buf.find('\n', start)) != std::string::npos; start = nl + 1) {
+    std::fprintf(out, "[%s] %.*s\n", c.spec.name.c_str(), static_cast<int>(nl - start), buf.data() + start);
+  }
+  buf.erase(0, start);
+  if (flush_partial && !buf.empty()) {
+    std::fprintf(out, "[%s] %s\n", c.spec.name.c_str(), buf.c_str());
+    buf.clear();
+  }
+  std::fflush(out);
+}
+
+void Supervisor::pump(int timeout_ms) {
+  std::vector<pollfd> fds;
+  std::vector<std::pair<Child*, int>> owners;
+  for (auto& c : children_) {
+    for (int s = 0; s < 2; ++s) {
+      if (c.fd[s] >= 0) {
+        fds.push_back({c.fd[s], POLLIN, 0});
+        owners.emplace_back(&c, s);
+      }
+    }
+  }
+  if (fds.empty()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+    return;
+  }
+  if (poll(fds.data(), fds.size(), timeout_ms) <= 0) return;
+  char buf[8192];
+  for (std::size_t i = 0; i < fds.size(); ++i) {
+    if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
+    auto [c, s] = owners[i];
+    const ssize_t n = read(fds[i].fd, buf, sizeof buf);
+    if (n > 0) {
+      c->partial[s].append(buf, static_cast<std::size_t>(n));
+      emit(*c, s, false);
+    } else if (n == 0 || (errno != EAGAIN && errno != EINTR)) {
+      emit(*c, s, true);
+      close(c->fd[s]);
+      c->fd[s] = -1;
+    }
+  }
+}
+
+void Supervisor::reap() {
+  for (;;) {
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid <= 0) return;
+    for (auto& c : children_) {
+      if (c.pid != pid) continue;
+      c.pid = -1;
+      const bool signalled = WIFSIGNALED(status);
+      c.exit_code = signalled ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
+      const bool failed = c.exit_code != 0;
+      const bool fixable = c.exit_code != kExitUsage && c.exit_code != kExitConfig &&
+                           c.exit_code != kExitNotFound;
+      if (signalled) {
+        spdlog::warn("{} killed by signal {}", c.spec.name, WTERMSIG(status));
+      } else if (failed) {
+        spdlog::warn("{} exited with code {}{}", c.spec.name, c.exit_code,
+                     c.exit_code == kExitConfig ? " (invalid config: not restarted)" : "");
+      } else {
+        spdlog::info("{} exited with code 0", c.spec.name);
+      }
+      if (failed && fixable && !ipt::shutdown::requested() &&
+          c.spec.restart.policy == RestartPolicy::kOnFailure && c.restarts < c.spec.restart.max_restarts) {
+        ++c.restarts;
+        c.restart_at_s = ipt::time::monotonic_s() + c.spec.restart.delay_s;
+        spdlog::warn("restarting {} in {:.1f} s (restart {}/{})", c.spec.name, c.spec.restart.delay_s,
+                     c.restarts, c.spec.restart.max_restarts);
+      } else {
+        c.final = true;
+      }
+    }
+  }
+}
+
+void Supervisor::stop_all() {
+  double grace_s = 0.1;
+  for (auto& c : children_) {
+    c.restart_at_s = -1;
+    if (c.pid > 0) {
+      kill(-c.pid, SIGTERM);
+      grace_s = std::max(grace_s, c.spec.stop_timeout_s);
+    }
+  }
+  const double deadline = ipt::time::monotonic_s() + grace_s;
+  auto any_running = [&] {
+    for (auto& c : children_) {
+      if (c.pid > 0) return true;
+    }
+    return false;
+  };
+  while (any_running() && ipt::time::monotonic_s() < deadline) {
+    pump(50);
+    reap();
+  }
+  for (auto& c : children_) {
+    if (c.pid > 0) {
+      spdlog::warn("{} did not stop within {:.1f} s: SIGKILL", c.spec.name, grace_s);
+      kill(-c.pid, SIGKILL);
+    }
+  }
+  const double hard_deadline = ipt::time::monotonic_s() + 5.0;
+  while (any_running() && ipt::time::monotonic_s() < hard_deadline) {
+    pump(50);
+    reap();
+  }
+  // Descendants that left the child's group keep the pipe open; do not wait for them.
+  for (auto& c : children_) {
+    for (int s = 0; s < 2; ++s) {
+      if (c.fd[s] >= 0) {
+        emit(c, s, true);
+        close(c.fd[s]);
+        c.fd[s] = -1;
+      }
+    }
+    c.final = true;
+  }
+}
+
+int Supervisor::run() {
+  ipt::shutdown::install_handlers();
+  signal(SIGPIPE, SIG_IGN);
+  for (auto& c : children_) start(c);
+  for (;;) {
+    pump(100);
+    reap();
+    if (ipt::shutdown::requested()) {
+      spdlog::info("stop requested: stopping {} component(s)", children_.size());
+      stop_all();
+      return options_.until.empty() ? 0 : 130;
+    }
+    const double now = ipt::time::monotonic_s();
+    bool all_final = true;
+    for (auto& c : children_) {
+      if (c.restart_at_s >= 0 && now >= c.restart_at_s) start(c);
+      if (!c.final) all_final = false;
+      if (!options_.until.empty() && c.spec.name == options_.until && c.final) {
+        spdlog::info("{} ended (code {}): stopping the others", c.spec.name, c.exit_code);
+        stop_all();
+        return c.exit_code;
+      }
+    }
+    if (all_final) {
+      for (auto& c : children_) {
+        if (c.exit_code != 0) return c.exit_code;
+      }
+      return 0;
+    }
+  }
+}
+
+}  // namespace ipt::launch
