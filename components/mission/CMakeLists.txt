@@ -1,0 +1,12 @@
+# ipt_mission_machine: the mission state machine (no DDS), tested with a fake outbox.
+add_library(ipt_mission_machine STATIC src/mission_machine.cpp src/mission_config.cpp)
+target_include_directories(ipt_mission_machine PUBLIC include)
+target_link_libraries(ipt_mission_machine PUBLIC ipt_config spdlog::spdlog)
+target_link_libraries(ipt_mission_machine PUBLIC ipt_physics)
+
+# ipt_mission_node: DDS wiring.
+add_library(ipt_mission_node STATIC src/mission_node.cpp)
+target_link_libraries(ipt_mission_node PUBLIC ipt_mission_machine ipt_dds)
+
+ipt_executable(mission SOURCES apps/mission_main.cpp LIBS ipt_mission_node)
+ipt_executable(missionctl SOURCES apps/missionctl_main.cpp LIBS ipt_dds nlohmann_json::nlohmann_json)
