@@ -1,0 +1,227 @@
+#include "ipt/model/empirical_model.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+namespace ipt::model {
+
+namespace {
+
+constexpr double kTableStepM = 0.0005;
+constexpr const char* kFormat = "ipt-empirical-model/1";
+
+double clip0(double v) { return v > 0.0 ? v : 0.0; }
+
+double plane_fourier(const physics::FourierTerms& t, double r, double r_max) {
+  return clip0(t(std::clamp(r, 0.0, r_max)));
+}
+
+void emit_terms(YAML::Emitter& out, const char* key, const physics::FourierTerms& t, double rmse) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "a0" << YAML::Value << t.a0;
+  out << YAML::Key << "a1" << YAML::Value << t.a1;
+  out << YAML::Key << "b1" << YAML::Value << t.b1;
+  out << YAML::Key << "a2" << YAML::Value << t.a2;
+  out << YAML::Key << "b2" << YAML::Value << t.b2;
+  out << YAML::Key << "w_rad_m" << YAML::Value << t.w_rad_m;
+  out << YAML::Key << "rmse" << YAML::Value << rmse;
+  out << YAML::EndMap;
+}
+
+double need_double(const YAML::Node& node, const std::string& where, const std::string& path) {
+  if (!node || !node.IsScalar()) {
+    throw std::runtime_error(path + ": key '" + where + "' is missing or not a scalar");
+  }
+  try {
+    const double v = node.as<double>();
+    if (!std::isfinite(v)) throw YAML::Exception(YAML::Mark(), "not finite");
+    return v;
+  } catch (const YAML::Exception&) {
+    throw std::runtime_error(path + ": key '" + where + "' = '" + node.Scalar() + "' is not a number");
+  }
+}
+
+physics::FourierTerms read_terms(const YAML::Node& node, const std::string& where,
+                                 const std::string& path, double& rmse) {
+  if (!node || !node.IsMap()) throw std::runtime_error(path + ": key '" + where + "' is missing or not a map");
+  physics::FourierTerms t;
+  t.a0 = need_double(node["a0"], where + ".a0", path);
+  t.a1 = need_double(node["a1"], where + ".a1", path);
+  t.b1 = need_double(node["b1"], where + ".b1", path);
+  t.a2 = need_double(node["a2"], where + ".a2", path);
+  t.b2 = need_double(node["b2"], where + ".b2", path);
+  t.w_rad_m = need_double(node["w_rad_m"], where + ".w_rad_m", path);
+  rmse = node["rmse"] ? need_double(node["rmse"], where + ".rmse", path) : 0.0;
+  return t;
+}
+
+}  // namespace
+
+EmpiricalSignalModel::EmpiricalSignalModel(std::vector<EmpiricalPlane> planes, double fit_lateral_max_m,
+                                           std::string source)
+    : planes_(std::move(planes)), fit_lateral_max_m_(fit_lateral_max_m), source_(std::move(source)) {
+  if (planes_.empty()) throw std::invalid_argument("EmpiricalSignalModel: no planes");
+  if (!(fit_lateral_max_m_ > kTableStepM)) {
+    throw std::invalid_argument("EmpiricalSignalModel: fit_lateral_max_m must be > 0.5 mm");
+  }
+  std::sort(planes_.begin(), planes_.end(),
+            [](const EmpiricalPlane& a, const EmpiricalPlane& b) { return a.distal_m < b.distal_m; });
+  for (std::size_t k = 0; k < planes_.size(); ++k) {
+    if (!(planes_[k].distal_m > 0.0)) throw std::invalid_argument("EmpiricalSignalModel: distal_m must be > 0");
+    if (k > 0 && planes_[k].distal_m - planes_[k - 1].distal_m < 1e-6) {
+      throw std::invalid_argument("EmpiricalSignalModel: two planes at distal " +
+                                  std::to_string(planes_[k].distal_m) + " m");
+    }
+    distal_.push_back(planes_[k].distal_m);
+  }
+  samples_ = static_cast<int>(std::ceil(fit_lateral_max_m_ / kTableStepM)) + 1;
+  const double step = fit_lateral_max_m_ / (samples_ - 1);
+  inv_step_ = 1.0 / step;
+  for (const EmpiricalPlane& p : planes_) {
+    for (int i = 0; i < samples_; ++i) {
+      const double r = std::min(step * i, fit_lateral_max_m_);
+      table_current_.push_back(plane_fourier(p.current, r, fit_lateral_max_m_));
+      table_voltage_.push_back(plane_fourier(p.voltage, r, fit_lateral_max_m_));
+    }
+  }
+}
+
+template <typename PlaneFn>
+double EmpiricalSignalModel::blend(double lateral_m, double distal_m, PlaneFn fn) const {
+  const std::size_t n = distal_.size();
+  if (n == 1 || distal_m <= distal_.front()) return fn(0, lateral_m);
+  if (distal_m >= distal_.back()) return fn(static_cast<int>(n - 1), lateral_m);
+  const auto it = std::upper_bound(distal_.begin(), distal_.end(), distal_m);
+  const int k = static_cast<int>(it - distal_.begin()) - 1;
+  const double u = (distal_m - distal_[k]) / (distal_[k + 1] - distal_[k]);
+  const double z0 = fn(k, lateral_m);
+  return z0 + u * (fn(k + 1, lateral_m) - z0);
+}
+
+double EmpiricalSignalModel::expected(SignalKind kind, double lateral_m, double distal_m) const {
+  const double* tab = kind == SignalKind::kInputCurrent ? table_current_.data() : table_voltage_.data();
+  const double fr = std::clamp(lateral_m, 0.0, fit_lateral_max_m_) * inv_step_;
+  const int i = std::min(static_cast<int>(fr), samples_ - 2);
+  const double t = fr - i;
+  const int stride = samples_;
+  return blend(lateral_m, distal_m, [&](int k, double) {
+    const double* p = tab + static_cast<std::size_t>(k) * stride + i;
+    return p[0] + t * (p[1] - p[0]);
+  });
+}
+
+double EmpiricalSignalModel::fourier_value(SignalKind kind, double lateral_m, double distal_m) const {
+  return blend(lateral_m, distal_m, [&](int k, double r) {
+    const physics::FourierTerms& terms =
+        kind == SignalKind::kInputCurrent ? planes_[k].current : planes_[k].voltage;
+    return plane_fourier(terms, r, fit_lateral_max_m_);
+  });
+}
+
+void EmpiricalSignalModel::valid_distal_range(double& lo_m, double& hi_m) const {
+  lo_m = distal_.front();
+  hi_m = distal_.back();
+}
+
+std::string EmpiricalSignalModel::name() const {
+  return "empirical(" + std::to_string(planes_.size()) + " planes)";
+}
+
+void EmpiricalSignalModel::save_yaml(const std::string& path) const {
+  YAML::Emitter out;
+  out.SetDoublePrecision(10);
+  out << YAML::Comment(
+      "ipt empirical misalignment model: eq. 15 z(r) = a0 + a1 cos(w r + b1) + a2 cos(2 w r + b2)\n"
+      "per distal plane; current in A, voltage in V, phases in rad, w in rad/m, rmse = fit residual.\n"
+      "Beyond fit_lateral_max_m the value at fit_lateral_max_m is held; between planes, linear in h;\n"
+      "outside the planes, the nearest plane. See components/physics/include/ipt/model/empirical_model.hpp");
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << kFormat;
+  out << YAML::Key << "fit_lateral_max_m" << YAML::Value << fit_lateral_max_m_;
+  out << YAML::Key << "source" << YAML::Value << source_;
+  out << YAML::Key << "planes" << YAML::Value << YAML::BeginSeq;
+  for (const EmpiricalPlane& p : planes_) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "distal_m" << YAML::Value << p.distal_m;
+    out << YAML::Key << "repeats" << YAML::Value << p.repeats;
+    emit_terms(out, "current", p.current, p.current_rmse_a);
+    emit_terms(out, "voltage", p.voltage, p.voltage_rmse_v);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write empirical model '" + path + "'");
+  f << out.c_str() << "\n";
+  if (!f) throw std::runtime_error("error writing empirical model '" + path + "'");
+}
+
+EmpiricalSignalModel EmpiricalSignalModel::load_yaml(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::runtime_error("cannot open empirical model '" + path + "'");
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw std::runtime_error(path + ": top level must be a map");
+  if (!root["format"] || root["format"].as<std::string>() != kFormat) {
+    throw std::runtime_error(path + ": key 'format' must be '" + kFormat + "'");
+  }
+  const double r_max = need_double(root["fit_lateral_max_m"], "fit_lateral_max_m", path);
+  const YAML::Node planes = root["planes"];
+  if (!planes || !planes.IsSequence() || planes.size() == 0) {
+    throw std::runtime_error(path + ": key 'planes' must be a non-empty list");
+  }
+  std::vector<EmpiricalPlane> out;
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    const std::string where = "planes[" + std::to_string(k) + "]";
+    EmpiricalPlane p;
+    p.distal_m = need_double(planes[k]["distal_m"], where + ".distal_m", path);
+    p.repeats = planes[k]["repeats"] ? static_cast<int>(need_double(planes[k]["repeats"], where + ".repeats", path)) : 0;
+    p.current = read_terms(planes[k]["current"], where + ".current", path, p.current_rmse_a);
+    p.voltage = read_terms(planes[k]["voltage"], where + ".voltage", path, p.voltage_rmse_v);
+    out.push_back(p);
+  }
+  const std::string source = root["source"] ? root["source"].as<std::string>() : "";
+  try {
+    return EmpiricalSignalModel(std::move(out), r_max, source);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+}
+
+EmpiricalSignalModel fit_empirical_model(const std::vector<physics::SweepSample>& samples,
+                                         double fit_lateral_max_m, const std::string& source) {
+  std::vector<EmpiricalPlane> planes;
+  for (const physics::SweepPlane& sp : physics::average_sweeps(samples)) {
+    std::vector<double> r, cur, vol;
+    for (std::size_t i = 0; i < sp.lateral_m.size(); ++i) {
+      if (sp.lateral_m[i] > fit_lateral_max_m + 1e-9) continue;
+      r.push_back(sp.lateral_m[i]);
+      cur.push_back(sp.input_current_a[i]);
+      vol.push_back(sp.rectified_voltage_v[i]);
+    }
+    if (r.size() < 6) {
+      throw std::invalid_argument("fit_empirical_model: plane at " + std::to_string(sp.distal_m) +
+                                  " m has " + std::to_string(r.size()) + " points within the fit range (need 6)");
+    }
+    const physics::FourierFitResult fc = physics::fit_fourier(r, cur);
+    const physics::FourierFitResult fv = physics::fit_fourier(r, vol);
+    EmpiricalPlane p;
+    p.distal_m = sp.distal_m;
+    p.repeats = sp.repeats;
+    p.current = fc.terms;
+    p.voltage = fv.terms;
+    p.current_rmse_a = fc.rmse;
+    p.voltage_rmse_v = fv.rmse;
+    planes.push_back(p);
+  }
+  return EmpiricalSignalModel(std::move(planes), fit_lateral_max_m, source);
+}
+
+}  // namespace ipt::model
