@@ -1,0 +1,156 @@
+#include "ipt/actuator/actuator_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <deque>
+#include <mutex>
+
+#include "gantryPubSubTypes.h"
+#include "ipt/actuator/actuator_config.hpp"
+#include "ipt/actuator/gantry_controller.hpp"
+#include "ipt/common/shutdown.hpp"
+#include "ipt/common/time.hpp"
+#include "ipt/dds/dds.hpp"
+
+namespace ipt::actuator {
+
+namespace {
+
+ipt::msg::GantryPhase to_msg(Phase p) {
+  switch (p) {
+    case Phase::kUnknown: return ipt::msg::GANTRY_UNKNOWN;
+    case Phase::kSettled: return ipt::msg::GANTRY_SETTLED;
+    case Phase::kMoving: return ipt::msg::GANTRY_MOVING;
+    case Phase::kHoming: return ipt::msg::GANTRY_HOMING;
+    case Phase::kFault: return ipt::msg::GANTRY_FAULT;
+  }
+  return ipt::msg::GANTRY_UNKNOWN;
+}
+
+ipt::msg::GantryCommandResult to_msg(Result r) {
+  switch (r) {
+    case Result::kNone: return ipt::msg::COMMAND_NONE;
+    case Result::kAccepted: return ipt::msg::COMMAND_ACCEPTED;
+    case Result::kCompleted: return ipt::msg::COMMAND_COMPLETED;
+    case Result::kRefused: return ipt::msg::COMMAND_REFUSED;
+    case Result::kFailed: return ipt::msg::COMMAND_FAILED;
+    case Result::kCancelled: return ipt::msg::COMMAND_CANCELLED;
+  }
+  return ipt::msg::COMMAND_NONE;
+}
+
+Command from_msg(const ipt::msg::GantryCommand& m) {
+  Command c;
+  c.id = m.command_id();
+  switch (m.kind()) {
+    case ipt::msg::GANTRY_MOVE_TO: c.kind = CommandKind::kMoveTo; break;
+    case ipt::msg::GANTRY_HOME: c.kind = CommandKind::kHome; break;
+    case ipt::msg::GANTRY_STOP: c.kind = CommandKind::kStop; break;
+    case ipt::msg::GANTRY_RESET: c.kind = CommandKind::kReset; break;
+  }
+  c.x_m = m.target().x_m();
+  c.y_m = m.target().y_m();
+  c.speed_m_s = m.speed_m_s();
+  return c;
+}
+
+const char* phase_name(Phase p) {
+  switch (p) {
+    case Phase::kUnknown: return "UNKNOWN";
+    case Phase::kSettled: return "SETTLED";
+    case Phase::kMoving: return "MOVING";
+    case Phase::kHoming: return "HOMING";
+    case Phase::kFault: return "FAULT";
+  }
+  return "?";
+}
+
+}  // namespace
+
+int run_actuator_node(const cli::StandardOptions& options, const config::Config& cfg) {
+  using namespace std::chrono_literals;
+  const std::string vehicle_id = cfg.get_string("vehicle_id");
+  const ControllerParams cp = controller_params(cfg);
+  std::unique_ptr<GantryDriver> driver = make_driver(cfg);
+  GantryController controller(*driver, cp);
+  const double moving_period_s = 1.0 / cfg.get_double("publish.moving_rate_hz");
+  const double rest_period_s = 1.0 / cfg.get_double("publish.heartbeat_rate_hz");
+
+  ipt::shutdown::install_handlers();
+  ipt::dds::Participant participant(options.profiles_path, options.domain_id, "ipt-actuator");
+  ipt::dds::Writer<ipt::msg::GantryStatePubSubType> writer(participant, ipt::dds::topics::kGantryState,
+                                                            ipt::dds::roles::kStateWriter);
+  std::mutex mutex;
+  std::deque<Command> inbox;
+  ipt::dds::Reader<ipt::msg::GantryCommandPubSubType> reader(
+      participant, ipt::dds::topics::kGantryCommand, ipt::dds::roles::kCommandReader,
+      [&](const ipt::msg::GantryCommand& m, const ipt::dds::SampleContext&) {
+        if (m.vehicle_id().to_string() != vehicle_id) return;
+        std::lock_guard<std::mutex> lock(mutex);
+        inbox.push_back(from_msg(m));
+      });
+
+  auto publish = [&](const GantryStatus& s) {
+    ipt::msg::GantryState m;
+    m.vehicle_id(vehicle_id);
+    m.phase(to_msg(s.phase));
+    m.pose().x_m(s.x_m);
+    m.pose().y_m(s.y_m);
+    m.speed_m_s(s.speed_m_s);
+    m.command_id(s.command_id);
+    m.command_result(to_msg(s.result));
+    m.workspace_max().x_m(cp.workspace_x_m);
+    m.workspace_max().y_m(cp.workspace_y_m);
+    m.fault_code(s.fault_code);
+    m.fault_text(s.fault_text.substr(0, 128));
+    m.driver(driver->name());
+    if (!writer.write(m)) spdlog::warn("GantryState write refused by DDS");
+  };
+
+  spdlog::info("ipt-actuator: vehicle {} driver {} workspace {} x {} m, domain {}", vehicle_id,
+               driver->name(), cp.workspace_x_m, cp.workspace_y_m, options.domain_id);
+  controller.start(ipt::time::monotonic_s());
+  publish(controller.status());
+  double last_publish_s = ipt::time::monotonic_s();
+  Phase last_phase = controller.status().phase;
+  bool was_silent = false;
+  while (!ipt::shutdown::requested()) {
+    const double now = ipt::time::monotonic_s();
+    std::deque<Command> batch;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      batch.swap(inbox);
+    }
+    bool dirty = false;
+    const bool silent = !controller.responsive();
+    if (silent && !was_silent) spdlog::warn("ipt-actuator: going silent (sim failure knob silent_after_s)");
+    was_silent = silent;
+    for (const Command& c : batch) {
+      if (silent) continue;
+      const bool dup = controller.is_duplicate(c.id);
+      dirty |= controller.handle(c, now);
+      if (!dup) {
+        spdlog::info("command {} -> {} result {} {}", c.id, phase_name(controller.status().phase),
+                     static_cast<int>(controller.status().result), controller.status().fault_text);
+      }
+    }
+    dirty |= controller.update(now);
+    const GantryStatus& s = controller.status();
+    if (s.phase != last_phase) {
+      spdlog::info("gantry {} at ({:.4f}, {:.4f}) m {}", phase_name(s.phase), s.x_m, s.y_m, s.fault_text);
+      last_phase = s.phase;
+    }
+    const bool in_motion = s.phase == Phase::kMoving || s.phase == Phase::kHoming;
+    const double period = in_motion ? moving_period_s : rest_period_s;
+    if (!silent && (dirty || now - last_publish_s >= period)) {
+      publish(s);
+      last_publish_s = now;
+    }
+    ipt::shutdown::wait_for(10ms);
+  }
+  spdlog::info("ipt-actuator: shutting down");
+  return 0;
+}
+
+}  // namespace ipt::actuator
