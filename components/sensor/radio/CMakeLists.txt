@@ -1,0 +1,22 @@
+# ipt_radio: the buried node's radio protocol (frames, CRC, ChirpStack JSON, modem lines, airtime).
+# No DDS, no I/O: the bridge, the node simulator, the tests and the fuzzers link it.
+add_library(ipt_radio STATIC
+  src/frame.cpp
+  src/chirpstack.cpp
+  src/modem_line.cpp
+  src/lora_airtime.cpp)
+target_include_directories(ipt_radio PUBLIC include)
+target_link_libraries(ipt_radio PUBLIC nlohmann_json::nlohmann_json)
+
+# ipt_field_service: sd_notify for the field-link executables (Type=notify units).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPT_SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+add_library(ipt_field_service STATIC src/service.cpp)
+target_include_directories(ipt_field_service PUBLIC include)
+target_link_libraries(ipt_field_service PUBLIC PkgConfig::IPT_SYSTEMD)
+
+# ipt_field_io: the field link's transports without DDS: MQTT (libmosquitto) and serial/pty.
+pkg_check_modules(IPT_MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
+add_library(ipt_field_io STATIC src/mqtt.cpp src/serial.cpp)
+target_include_directories(ipt_field_io PUBLIC include)
+target_link_libraries(ipt_field_io PUBLIC ipt_radio PkgConfig::IPT_MOSQUITTO spdlog::spdlog util Threads::Threads)
