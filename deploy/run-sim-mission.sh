@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# One (or several) full simulated recharge missions, every component a separate process over DDS:
+# ipt-launch starts deploy/sim-local.yaml (actuator, sensor, estimator, mission), ipt-missionctl
+# sends MISSION_RECHARGE, shows progress (moves, estimate, spread, energy) and prints a summary
+# (moves, readings, final error vs the hidden receiver, efficiency, energy, duration, and the
+# duration at the real 3 cm/s gantry speed). Called by deploy/sim-mission.sh after the build.
+#   deploy/run-sim-mission.sh [--seed N] [--receiver X,Y] [--missions N] [--domain N]
+#                             [--energy J] [--timeout S] [--keep-logs]
+# Exit code: 0 when every mission ended DONE. Always stops every process it started.
+set -euo pipefail
+source "$(dirname "$0")/lib/common.sh"
+BIN="$IPT_BUILD_DIR/bin"
+seed=1; receiver="0.55,0.30"; missions=1; domain=${IPT_DOMAIN_ID:-30}; energy=0; timeout=120; keep=0
+usage() { sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; }
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --seed) seed=${2:?}; shift 2 ;;
+    --receiver) receiver=${2:?}; shift 2 ;;
+    --missions) missions=${2:?}; shift 2 ;;
+    --domain) domain=${2:?}; shift 2 ;;
+    --energy) energy=${2:?}; shift 2 ;;
+    --timeout) timeout=${2:?}; shift 2 ;;
+    --keep-logs) keep=1; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "run-sim-mission.sh: unknown option '$1'" >&2; usage >&2; exit 64 ;;
+  esac
+done
+num='^[0-9]+([.][0-9]+)?$'
+[[ "$seed" =~ ^[0-9]+$ ]] || { echo "--seed '$seed': expected a non-negative integer" >&2; exit 64; }
+[[ "$missions" =~ ^[1-9][0-9]*$ ]] || { echo "--missions '$missions': expected a positive integer" >&2; exit 64; }
+[[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || { echo "--domain '$domain': expected 0..232" >&2; exit 64; }
+rx=${receiver%,*}; ry=${receiver#*,}
+if ! [[ "$rx" =~ $num && "$ry" =~ $num ]] || ! awk -v x="$rx" -v y="$ry" 'BEGIN{exit !(x>=0 && x<=0.8 && y>=0 && y<=0.8)}'; then
+  echo "--receiver '$receiver': expected X,Y in metres inside the 0.8 x 0.8 m workspace, e.g. 0.55,0.30" >&2; exit 64
+fi
+for exe in ipt-launch ipt-missionctl ipt-actuator ipt-sensor ipt-estimator ipt-mission; do
+  [ -x "$BIN/$exe" ] || { echo "missing $BIN/$exe: build first (deploy/sim-mission.sh does)" >&2; exit 69; }
+done
+
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipt-sim-mission.XXXXXX")
+launcher=""
+cleanup() {
+  local rc=$?
+  if [ -n "$launcher" ] && kill -0 "$launcher" 2>/dev/null; then
+    kill -TERM "$launcher" 2>/dev/null || true
+    for _ in $(seq 1 100); do kill -0 "$launcher" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$launcher" 2>/dev/null || true
+  fi
+  wait 2>/dev/null || true
+  if [ "$keep" -eq 1 ] || [ $rc -ne 0 ]; then ipt_log "component logs kept in $tmp/launch.log"; else rm -rf "$tmp"; fi
+  exit $rc
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+cfg="$IPT_ROOT/deploy/configs"
+sed -e "s/^\(  receiver_x_m:\).*/\1 $rx/" -e "s/^\(  receiver_y_m:\).*/\1 $ry/" -e "s/^\(  seed:\).*/\1 $seed/" \
+    "$cfg/sensor-sim.yaml" > "$tmp/sensor.yaml"
+sed -e "s/^seed:.*/seed: $seed/" "$cfg/mission.yaml" > "$tmp/mission.yaml"
+speed_up=$(awk '/^ *speed_up:/{print $2; exit}' "$cfg/actuator-sim.yaml"); speed_up=${speed_up:-1}
+speed=$(awk '/^ *speed_m_s:/{print $2; exit}' "$cfg/actuator-sim.yaml"); speed=${speed:-0.03}
+sim_speed=$(awk -v a="$speed" -v b="$speed_up" 'BEGIN{print a*b}')
+
+ipt_log "starting the simulated components (domain $domain, seed $seed, hidden receiver at $rx,$ry m; logs: $tmp/launch.log)"
+"$BIN/ipt-launch" "$IPT_ROOT/deploy/sim-local.yaml" --domain "$domain" \
+    --config-for sensor="$tmp/sensor.yaml" --config-for mission="$tmp/mission.yaml" > "$tmp/launch.log" 2>&1 &
+launcher=$!
+start=$(date +%s.%N)
+set +e
+"$BIN/ipt-missionctl" --domain "$domain" --log-level warn recharge --truth "$rx,$ry" --count "$missions" \
+    --energy "$energy" --timeout "$timeout" --sim-speed "$sim_speed" --real-speed "$speed" | tee "$tmp/missionctl.out"
+rc=${PIPESTATUS[0]}
+set -e
+end=$(date +%s.%N)
+if ! kill -0 "$launcher" 2>/dev/null; then
+  ipt_log "the launcher stopped early:"; tail -n 40 "$tmp/launch.log" >&2; [ $rc -ne 0 ] || rc=1
+fi
+if [ $rc -ne 0 ]; then
+  ipt_log "mission did not complete (exit $rc); last component log lines:"; grep -E "error|critical|warn" "$tmp/launch.log" | tail -n 20 >&2 || true
+fi
+n_done=$(grep -c '"phase":"DONE"' "$tmp/missionctl.out" || true)
+ipt_log "$n_done of $missions mission(s) DONE; wall time $(awk -v a="$start" -v b="$end" 'BEGIN{printf "%.1f", b-a}') s including start-up"
+exit $rc
