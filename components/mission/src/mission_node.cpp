@@ -213,14 +213,13 @@ CommandKind from_msg(msg::MissionCommandKind k) {
 
 }  // namespace
 
-int run_mission_node(const cli::Context& ctx) {
-  const config::Config& cfg = ctx.config;
+int run_mission_node(const cli::StandardOptions& options, const config::Config& cfg) {
   const MissionConfig mcfg = mission_config_from(cfg);
   ModelHooks hooks = make_model_hooks(cfg);
   const std::string vehicle = cfg.get_string("vehicle_id");
 
   ipt::shutdown::install_handlers();
-  dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-mission");
+  dds::Participant participant(options.profiles_path, options.domain_id, "ipt-mission");
   DdsOutbox outbox(participant, vehicle);
   MissionMachine machine(mcfg, outbox, hooks, [] { return ipt::time::now_ns(); },
                          static_cast<std::uint64_t>(ipt::time::now_ns() / 1000) + 500000000ULL);
@@ -294,7 +293,7 @@ int run_mission_node(const cli::Context& ctx) {
         events.post([&machine, node, chunk, n, last, now] { machine.on_node_data(node, chunk, n, last, now()); });
       });
 
-  spdlog::info("ipt-mission ready for vehicle {} on domain {} (bridge {})", vehicle, ctx.options.domain_id,
+  spdlog::info("ipt-mission ready for vehicle {} on domain {} (bridge {})", vehicle, options.domain_id,
                mcfg.bridge ? "configured" : "not configured");
   while (!ipt::shutdown::requested()) {
     events.run_for(50ms);

@@ -141,8 +141,7 @@ class DdsOutbox : public Outbox {
 
 }  // namespace
 
-int run_estimator_node(const cli::Context& ctx) {
-  const config::Config& cfg = ctx.config;
+int run_estimator_node(const cli::StandardOptions& options, const config::Config& cfg) {
   const SessionConfig session = session_config_from(cfg);
   const ProtocolConfig protocol = protocol_config_from(cfg);
   const std::string vehicle = cfg.get_string("vehicle_id");
@@ -152,7 +151,7 @@ int run_estimator_node(const cli::Context& ctx) {
                session.fuse_on_move ? "on" : "off");
 
   ipt::shutdown::install_handlers();
-  dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-estimator");
+  dds::Participant participant(options.profiles_path, options.domain_id, "ipt-estimator");
   DdsOutbox outbox(participant, vehicle);
   const auto first_id = static_cast<std::uint64_t>(ipt::time::now_ns() / 1000);
   AlignmentLoop loop(model, session, protocol, outbox, first_id);
@@ -213,7 +212,7 @@ int run_estimator_node(const cli::Context& ctx) {
         });
   }
   events.post([&loop, now] { loop.on_tick(now()); });  // publishes the IDLE state at once
-  spdlog::info("ipt-estimator ready for vehicle {} on domain {}", vehicle, ctx.options.domain_id);
+  spdlog::info("ipt-estimator ready for vehicle {} on domain {}", vehicle, options.domain_id);
   while (!ipt::shutdown::requested()) {
     events.run_for(50ms);
     loop.on_tick(now());

@@ -11,6 +11,6 @@
 
 namespace ipt::mission {
 
-int run_mission_node(const cli::Context& ctx);
+int run_mission_node(const cli::StandardOptions& options, const config::Config& cfg);
 
 }  // namespace ipt::mission

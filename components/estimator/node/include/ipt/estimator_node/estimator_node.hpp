@@ -16,6 +16,6 @@
 namespace ipt::estimator::node {
 
 // Runs until shutdown is requested; returns the process exit code.
-int run_estimator_node(const cli::Context& ctx);
+int run_estimator_node(const cli::StandardOptions& options, const config::Config& cfg);
 
 }  // namespace ipt::estimator::node

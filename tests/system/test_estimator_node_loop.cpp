@@ -1,0 +1,196 @@
+// The ipt-estimator measurement protocol (AlignmentLoop) against a fake outbox and a stand-in
+// gantry and sensor, in explicit time: retries keep their ids, duplicates are harmless, silent or
+// refusing peers end the run as FAILED with a clear text, and a full loop converges.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "ipt/estimator_node/alignment_loop.hpp"
+
+namespace ipt::estimator::node {
+namespace {
+
+// A smooth, rotationally symmetric signal like I_in: peak at r = 0, flat beyond 0.4 m.
+class BumpModel : public model::SignalModel {
+ public:
+  double expected(model::SignalKind, double r, double h) const override {
+    return 0.2 + 0.8 * std::exp(-(r * r) / (2 * 0.08 * 0.08)) * (0.2 / h);
+  }
+  void valid_distal_range(double& lo, double& hi) const override { lo = 0.1; hi = 0.4; }
+  std::string name() const override { return "bump"; }
+};
+
+struct FakeOutbox : Outbox {
+  struct Cmd { std::uint64_t id; GantryCommandKind kind; Pose2 target; };
+  struct Req { std::uint64_t id; Pose2 pose; std::uint64_t gantry_id; };
+  std::vector<Cmd> commands;
+  std::vector<Req> requests;
+  std::vector<EstimateReport> estimates;
+  int clouds{0};
+  void gantry_command(std::uint64_t id, GantryCommandKind k, const Pose2& t, double) override { commands.push_back({id, k, t}); }
+  void measurement_request(std::uint64_t id, bool, const std::string&, const Pose2& p, double, std::uint64_t g) override {
+    requests.push_back({id, p, g});
+  }
+  void estimate(const EstimateReport& r) override { estimates.push_back(r); }
+  void cloud(const CloudReport&) override { ++clouds; }
+};
+
+SessionConfig small_session() {
+  SessionConfig s;
+  s.filter.particles = 2000;
+  s.filter.distal_m = 0.2;
+  s.planner.kind = "mls";
+  s.planner.mls_stop_m = 0.005;
+  s.current_sigma_a = 0.005;
+  s.max_moves = 25;
+  return s;
+}
+
+GantryObservation settled(double x, double y, std::uint64_t cmd = 0, std::int64_t t_ns = 1) {
+  GantryObservation g;
+  g.phase = GantryPhase::kSettled;
+  g.pose = {x, y};
+  g.command_id = cmd;
+  g.result = cmd == 0 ? CommandResult::kNone : CommandResult::kCompleted;
+  g.source_time_ns = t_ns;
+  return g;
+}
+
+class LoopTest : public ::testing::Test {
+ protected:
+  FakeOutbox out;
+  ProtocolConfig proto;
+  std::unique_ptr<AlignmentLoop> loop;
+  void SetUp() override {
+    proto.measurement_window_s = 0.5;
+    proto.measurement_timeout_s = 1.0;
+    proto.measurement_tries = 3;
+    proto.cloud_points = 50;
+    loop = std::make_unique<AlignmentLoop>(std::make_shared<BumpModel>(), small_session(), proto, out, 1000);
+  }
+  void start(double t = 0.0) { loop->on_start(StartRequest{42, "node-1", 0.0, 0.0, 7}, t); }
+  AnswerObservation ok(std::uint64_t id, double v) {
+    AnswerObservation a;
+    a.request_id = id;
+    a.value = v;
+    a.sample_count = 10;
+    return a;
+  }
+};
+
+TEST_F(LoopTest, RetriesAnUnansweredRequestWithTheSameIdThenFails) {
+  loop->on_gantry_state(settled(0.4, 0.4), 0.0);
+  start(0.0);
+  ASSERT_EQ(out.requests.size(), 1u);
+  const auto id = out.requests[0].id;
+  double t = 0.0;
+  for (; t < 10.0 && loop->running(); t += 0.1) {
+    loop->on_gantry_state(settled(0.4, 0.4), t);  // heartbeat: the actuator is alive
+    loop->on_tick(t);
+  }
+  ASSERT_EQ(out.requests.size(), 3u);
+  for (const auto& r : out.requests) EXPECT_EQ(r.id, id) << "a retry must reuse the request id";
+  EXPECT_EQ(loop->state(), LoopState::kFailed);
+  EXPECT_NE(loop->fault_text().find("sensor silent"), std::string::npos) << loop->fault_text();
+  EXPECT_EQ(out.estimates.back().state, LoopState::kFailed);
+}
+
+TEST_F(LoopTest, DuplicateAnswerIsFusedOnce) {
+  loop->on_gantry_state(settled(0.4, 0.4), 0.0);
+  start(0.0);
+  const auto id = out.requests.at(0).id;
+  loop->on_answer(ok(id, 0.3), 0.6);
+  loop->on_answer(ok(id, 0.3), 0.7);  // duplicate of the same id
+  EXPECT_EQ(loop->session().readings(), 1);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].kind, GantryCommandKind::kMoveTo);
+  EXPECT_EQ(loop->state(), LoopState::kMoving);
+}
+
+TEST_F(LoopTest, RefusedMoveFailsWithTheActuatorsReason) {
+  loop->on_gantry_state(settled(0.4, 0.4), 0.0);
+  start(0.0);
+  loop->on_answer(ok(out.requests.at(0).id, 0.3), 0.6);
+  ASSERT_EQ(out.commands.size(), 1u);
+  GantryObservation g = settled(0.4, 0.4, out.commands[0].id);
+  g.result = CommandResult::kRefused;
+  g.fault_text = "target outside workspace";
+  loop->on_gantry_state(g, 0.7);
+  EXPECT_EQ(loop->state(), LoopState::kFailed);
+  EXPECT_NE(loop->fault_text().find("refused: target outside workspace"), std::string::npos) << loop->fault_text();
+}
+
+TEST_F(LoopTest, UnacknowledgedMoveIsResentWithTheSameIdAndSilentActuatorFails) {
+  loop->on_gantry_state(settled(0.4, 0.4), 0.0);
+  start(0.0);
+  loop->on_answer(ok(out.requests.at(0).id, 0.3), 0.6);
+  for (double t = 0.6; t < 2.5; t += 0.1) loop->on_tick(t);  // states stop arriving
+  ASSERT_GE(out.commands.size(), 2u);
+  EXPECT_EQ(out.commands[0].id, out.commands[1].id);
+  for (double t = 2.5; t < 6.0 && loop->running(); t += 0.1) loop->on_tick(t);
+  EXPECT_EQ(loop->state(), LoopState::kFailed);
+  EXPECT_NE(loop->fault_text().find("actuator"), std::string::npos) << loop->fault_text();
+}
+
+TEST_F(LoopTest, GantryFaultEndsTheRun) {
+  loop->on_gantry_state(settled(0.4, 0.4), 0.0);
+  start(0.0);
+  GantryObservation g = settled(0.4, 0.4);
+  g.phase = GantryPhase::kFault;
+  g.fault_code = 2;
+  g.fault_text = "ALARM:2 soft limit";
+  loop->on_gantry_state(g, 0.2);
+  EXPECT_EQ(loop->state(), LoopState::kFailed);
+  EXPECT_NE(loop->fault_text().find("ALARM:2"), std::string::npos) << loop->fault_text();
+}
+
+TEST_F(LoopTest, UnknownGantryIsHomedFirst) {
+  GantryObservation g;
+  g.phase = GantryPhase::kUnknown;
+  loop->on_gantry_state(g, 0.0);
+  start(0.0);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].kind, GantryCommandKind::kHome);
+  EXPECT_TRUE(out.requests.empty()) << "no reading before the gantry has a trusted pose";
+  loop->on_gantry_state(settled(0.0, 0.0, out.commands[0].id), 1.0);
+  EXPECT_EQ(out.requests.size(), 1u);
+}
+
+TEST_F(LoopTest, ClosedLoopConvergesOnTheHiddenReceiver) {
+  const Pose2 truth{0.55, 0.30};
+  BumpModel plant;
+  Pose2 pose{0.4, 0.4};
+  double t = 0.0;
+  std::int64_t t_ns = 1;
+  loop->on_gantry_state(settled(pose.x_m, pose.y_m, 0, t_ns), t);
+  start(t);
+  std::size_t answered = 0, moved = 0;
+  while (loop->running() && t < 600.0) {
+    t += 0.1;
+    t_ns += 100000000;
+    if (out.commands.size() > moved) {  // the stand-in gantry executes the move at once
+      pose = out.commands.back().target;
+      loop->on_gantry_state(settled(pose.x_m, pose.y_m, out.commands.back().id, t_ns), t);
+      moved = out.commands.size();
+    } else if (out.requests.size() > answered) {
+      const auto& r = out.requests.back();
+      const double z = plant.expected(model::SignalKind::kInputCurrent, distance_m(r.pose, truth), 0.2);
+      loop->on_answer(ok(r.id, z), t);
+      answered = out.requests.size();
+    } else {
+      loop->on_gantry_state(settled(pose.x_m, pose.y_m, moved ? out.commands.back().id : 0, t_ns), t);
+    }
+    loop->on_tick(t);
+  }
+  ASSERT_EQ(loop->state(), LoopState::kConverged) << loop->fault_text();
+  const auto& last = out.estimates.back();
+  const double err = distance_m(last.estimate.best, truth);
+  EXPECT_LT(err, 0.01) << "best (" << last.estimate.best.x_m << ", " << last.estimate.best.y_m << ") after "
+                       << last.moves << " moves";
+  EXPECT_TRUE(last.converged);
+  EXPECT_GT(out.clouds, 0);
+}
+
+}  // namespace
+}  // namespace ipt::estimator::node

@@ -1,0 +1,190 @@
+// The mission state machine against a fake outbox in explicit time: the happy path integrates the
+// energy and ends DONE; every fault ends FAILED with a text naming it; ABORT and duplicates.
+#include <gtest/gtest.h>
+
+#include "ipt/mission/mission_machine.hpp"
+
+namespace ipt::mission {
+namespace {
+
+struct FakeOutbox : Outbox {
+  bool reachable{true};
+  std::vector<std::uint64_t> starts, cancels, stops;
+  std::vector<Status> statuses;
+  bool estimator_reachable() override { return reachable; }
+  void alignment_start(std::uint64_t id, const std::string&, double, double, std::uint64_t) override { starts.push_back(id); }
+  void alignment_cancel(std::uint64_t id) override { cancels.push_back(id); }
+  void gantry_move(std::uint64_t, const Pose&) override {}
+  void gantry_stop(std::uint64_t id) override { stops.push_back(id); }
+  void measurement_request(std::uint64_t, bool, const std::string&, const Pose&, double, std::uint64_t) override {}
+  void node_data_ack(const std::string&, std::uint32_t, std::uint32_t) override {}
+  void status(const Status& s) override { statuses.push_back(s); }
+};
+
+class MissionTest : public ::testing::Test {
+ protected:
+  FakeOutbox out;
+  MissionConfig cfg;
+  std::unique_ptr<MissionMachine> m;
+  double t{0.0};
+  std::int64_t wall{1'000'000'000};
+  std::int64_t tx_ns{0};
+
+  void SetUp() override {
+    cfg.target_energy_j = 10.0;
+    cfg.assumed_efficiency = 0.4;
+    ModelHooks hooks;  // no model: the assumed efficiency is used
+    m = std::make_unique<MissionMachine>(cfg, out, hooks, [this] { return wall; }, 1);
+  }
+  void gantry(GantryPhase phase = GantryPhase::kSettled, std::uint64_t cmd = 0,
+              CommandResult r = CommandResult::kNone, const std::string& text = "") {
+    GantryObservation g;
+    g.phase = phase;
+    g.pose = {0.4, 0.4};
+    g.command_id = cmd;
+    g.result = r;
+    g.fault_text = text;
+    m->on_gantry_state(g, t);
+  }
+  void estimate(RunState s, std::uint64_t mission, const std::string& fault = "") {
+    EstimateObservation e;
+    e.mission_id = mission;
+    e.run_state = s;
+    e.moves = 5;
+    e.readings = 6;
+    e.best = {0.55, 0.30};
+    e.best_h_m = 0.2;
+    e.fault_text = fault;
+    m->on_estimate(e, t);
+  }
+  void tx(double p_in_w = 25.0) {
+    tx_ns += 50'000'000;  // 20 Hz
+    TransmitterObservation o{p_in_w / 40.0, 40.0, p_in_w, true, tx_ns};
+    m->on_transmitter(o, t);
+  }
+  // Advances time with live peers (gantry heartbeat, sensor stream, estimator heartbeat).
+  void run(double seconds, bool sensor = true, bool actuator = true, std::uint64_t est_mission = 0) {
+    for (double end = t + seconds; t < end; t += 0.05) {
+      if (sensor) tx();
+      if (actuator) gantry();
+      if (est_mission) estimate(RunState::kRunning, est_mission);
+      m->on_tick(t);
+    }
+  }
+  void command(CommandKind k, std::uint64_t id) {
+    Command c;
+    c.command_id = id;
+    c.kind = k;
+    m->on_command(c, t);
+  }
+  void start_recharge() {
+    gantry();
+    estimate(RunState::kIdle, 0);
+    tx();
+    command(CommandKind::kRecharge, 7);
+    ASSERT_EQ(m->phase(), Phase::kAligning);
+    ASSERT_EQ(out.starts.size(), 1u);
+  }
+};
+
+TEST_F(MissionTest, RechargeAlignsChargesToTargetAndEndsDone) {
+  start_recharge();
+  const auto id = m->status().mission_id;
+  run(1.0, true, true, id);
+  estimate(RunState::kConverged, id);
+  ASSERT_EQ(m->phase(), Phase::kCharging);
+  run(2.0);
+  // 25 W in at 40 % -> 10 W out: 10 J take about 1 s.
+  EXPECT_EQ(m->phase(), Phase::kDone) << m->status().error_text;
+  EXPECT_GE(m->status().energy_delivered_j, 10.0);
+  EXPECT_LT(m->status().energy_delivered_j, 10.6);
+  EXPECT_NEAR(m->status().efficiency, 0.4, 1e-9);
+  EXPECT_NE(m->status().result.find("collect skipped"), std::string::npos) << m->status().result;
+  EXPECT_EQ(m->status().moves, 5u);
+  EXPECT_DOUBLE_EQ(m->status().estimate.x_m, 0.55);
+}
+
+TEST_F(MissionTest, EnergyIsNotIntegratedAcrossAGapInTheStream) {
+  start_recharge();
+  estimate(RunState::kConverged, m->status().mission_id);
+  tx();
+  tx_ns += 1'000'000'000;  // one second of lost samples
+  tx();
+  EXPECT_LT(m->status().energy_delivered_j, 1.0) << "a 1 s gap must not count as 10 J";
+}
+
+TEST_F(MissionTest, GantryFaultDuringAlignmentFails) {
+  start_recharge();
+  run(0.5, true, true, m->status().mission_id);
+  gantry(GantryPhase::kFault, 0, CommandResult::kNone, "ALARM:1 hard limit");
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("ALARM:1 hard limit"), std::string::npos) << m->status().error_text;
+  EXPECT_EQ(out.cancels.size(), 1u) << "the estimator run is cancelled";
+}
+
+TEST_F(MissionTest, RefusedMoveFails) {
+  start_recharge();
+  gantry(GantryPhase::kSettled, 99, CommandResult::kRefused, "outside workspace");
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("move refused"), std::string::npos) << m->status().error_text;
+}
+
+TEST_F(MissionTest, SilentActuatorFails) {
+  start_recharge();
+  run(5.0, true, false, m->status().mission_id);
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("actuator silent"), std::string::npos) << m->status().error_text;
+}
+
+TEST_F(MissionTest, SilentSensorFails) {
+  start_recharge();
+  run(4.0, false, true, m->status().mission_id);
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("sensor silent"), std::string::npos) << m->status().error_text;
+}
+
+TEST_F(MissionTest, EstimatorFailureIsReported) {
+  start_recharge();
+  estimate(RunState::kFailed, m->status().mission_id, "no convergence within 30 moves");
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("estimator: no convergence"), std::string::npos) << m->status().error_text;
+}
+
+TEST_F(MissionTest, ActuatorNeverSeenFailsAfterTheStartupWait) {
+  estimate(RunState::kIdle, 0);
+  command(CommandKind::kRecharge, 1);
+  ASSERT_EQ(m->phase(), Phase::kAligning);
+  for (; t < cfg.startup_wait_s + 1.0; t += 0.1) m->on_tick(t);
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("actuator never seen"), std::string::npos) << m->status().error_text;
+  EXPECT_TRUE(out.starts.empty());
+}
+
+TEST_F(MissionTest, DuplicateCommandIgnoredAndAbortStopsEverything) {
+  start_recharge();
+  const auto id = m->status().mission_id;
+  wall += 5;
+  command(CommandKind::kRecharge, 7);  // duplicate id
+  EXPECT_EQ(m->status().mission_id, id);
+  EXPECT_EQ(out.starts.size(), 1u);
+  command(CommandKind::kAbort, 8);
+  EXPECT_EQ(m->phase(), Phase::kAborted);
+  EXPECT_EQ(out.cancels.size(), 1u);
+  EXPECT_EQ(out.stops.size(), 1u);
+}
+
+TEST_F(MissionTest, NewMissionAfterAFailureStartsAfresh) {
+  start_recharge();
+  run(5.0, true, false, m->status().mission_id);
+  ASSERT_EQ(m->phase(), Phase::kFailed);
+  // The actuator comes back (a restarted process): a new command runs normally.
+  wall += 1000;
+  run(0.5);
+  command(CommandKind::kRecharge, 9);
+  EXPECT_EQ(m->phase(), Phase::kAligning);
+  EXPECT_TRUE(m->status().error_text.empty());
+  EXPECT_EQ(out.starts.size(), 2u);
+}
+
+}  // namespace
+}  // namespace ipt::mission
