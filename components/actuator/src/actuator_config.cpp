@@ -25,7 +25,7 @@ config::Schema actuator_schema() {
   s.add_double("sim.acceleration_m_s2", 0.1, 0.001, 10.0, "m/s^2", "sim: acceleration and deceleration of the trapezoidal profile (physical)");
   s.add_double("sim.speed_up", 1.0, 0.1, 1000.0, "", "sim: simulated time runs this many times faster than the wall clock (1 = real 3 cm/s)");
   s.add_double("sim.homing_duration_s", 2.0, 0.0, 600.0, "s", "sim: physical duration of a homing cycle (ends at 0, 0)");
-  s.add_int("sim.seed", 1, 0, INT64_MAX, "", "sim: seed of the generator behind stall_probability");
+  s.add_int("sim.seed", 1, 0, 2147483647, "", "sim: seed of the generator behind stall_probability");
   s.add_double("sim.failure.stall_probability", 0.0, 0.0, 1.0, "", "sim failure knob: probability that a move stalls part-way -> FAULT, command FAILED");
   s.add_int("sim.failure.stall_at_move", 0, 0, 1000000, "", "sim failure knob: the Nth accepted move stalls (0 = never)");
   s.add_bool("sim.failure.refuse_moves", false, "sim failure knob: the hardware refuses every MOVE_TO/HOME (REFUSED with a text)");

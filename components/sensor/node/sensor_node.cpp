@@ -1,0 +1,153 @@
+#include "ipt/sensor/sensor_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include "gantryPubSubTypes.h"
+#include "ipt/common/shutdown.hpp"
+#include "ipt/common/time.hpp"
+#include "ipt/dds/dds.hpp"
+#include "ipt/sensor/measurement_desk.hpp"
+#include "ipt/sensor/sensor_config.hpp"
+#include "sensingPubSubTypes.h"
+
+namespace ipt::sensor {
+
+namespace {
+
+ipt::msg::MeasurementStatus to_msg(AnswerStatus s) {
+  switch (s) {
+    case AnswerStatus::kOk: return ipt::msg::MEASUREMENT_OK;
+    case AnswerStatus::kUnavailable: return ipt::msg::MEASUREMENT_UNAVAILABLE;
+    case AnswerStatus::kRejected: return ipt::msg::MEASUREMENT_REJECTED;
+  }
+  return ipt::msg::MEASUREMENT_UNAVAILABLE;
+}
+
+}  // namespace
+
+int run_sensor_node(const cli::StandardOptions& options, const config::Config& cfg) {
+  const std::string vehicle_id = cfg.get_string("vehicle_id");
+  const std::string responder_id = cfg.get_string("responder_id");
+  const double period_s = 1.0 / cfg.get_double("rate_hz");
+  const double throttle_s = cfg.get_double("log_throttle_s");
+
+  std::mutex mutex;
+  std::optional<GantryPose> pose;
+  std::deque<std::pair<Request, std::int64_t>> inbox;
+  std::unique_ptr<SensorDriver> driver = make_driver(cfg, [&]() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return pose;
+  });
+  MeasurementDesk desk(desk_params(cfg));
+
+  ipt::shutdown::install_handlers();
+  ipt::dds::Participant participant(options.profiles_path, options.domain_id, "ipt-sensor");
+  ipt::dds::Writer<ipt::msg::TransmitterSamplePubSubType> samples(
+      participant, ipt::dds::topics::kTransmitterSample, ipt::dds::roles::kStreamWriter);
+  ipt::dds::Writer<ipt::msg::MeasurementAnswerPubSubType> answers(
+      participant, ipt::dds::topics::kMeasurementAnswer, ipt::dds::roles::kCommandWriter);
+  ipt::dds::Reader<ipt::msg::MeasurementRequestPubSubType> requests(
+      participant, ipt::dds::topics::kMeasurementRequest, ipt::dds::roles::kCommandReader,
+      [&](const ipt::msg::MeasurementRequest& m, const ipt::dds::SampleContext&) {
+        // Other vehicles' requests and the receiver voltage (the bridge's job) are not ours.
+        if (m.vehicle_id().to_string() != vehicle_id || m.kind() != ipt::msg::SIGNAL_INPUT_CURRENT) return;
+        Request r;
+        r.vehicle_id = vehicle_id;
+        r.request_id = m.request_id();
+        r.window_s = m.window_s();
+        r.pose_x_m = m.pose().x_m();
+        r.pose_y_m = m.pose().y_m();
+        std::lock_guard<std::mutex> lock(mutex);
+        inbox.emplace_back(r, ipt::time::now_ns());
+      });
+  ipt::dds::Reader<ipt::msg::GantryStatePubSubType> gantry(
+      participant, ipt::dds::topics::kGantryState, ipt::dds::roles::kStateReader,
+      [&](const ipt::msg::GantryState& m, const ipt::dds::SampleContext&) {
+        if (m.vehicle_id().to_string() != vehicle_id) return;
+        std::lock_guard<std::mutex> lock(mutex);
+        pose = GantryPose{m.pose().x_m(), m.pose().y_m()};
+      });
+
+  auto send = [&](const Answer& a) {
+    ipt::msg::MeasurementAnswer m;
+    m.responder_id(responder_id);
+    m.vehicle_id(a.vehicle_id);
+    m.request_id(a.request_id);
+    m.kind(ipt::msg::SIGNAL_INPUT_CURRENT);
+    m.status(to_msg(a.status));
+    m.value(a.value);
+    m.stddev(a.stddev);
+    m.sample_count(a.sample_count);
+    m.pose().x_m(a.pose_x_m);
+    m.pose().y_m(a.pose_y_m);
+    m.error_text(a.error_text.substr(0, 128));
+    if (!answers.write(m)) spdlog::warn("MeasurementAnswer {} write refused by DDS", a.request_id);
+    spdlog::debug("answer {} status {} value {:.6f} A n={}", a.request_id, static_cast<int>(a.status), a.value,
+                  a.sample_count);
+  };
+
+  spdlog::info("ipt-sensor: vehicle {} driver {} at {} Hz, domain {}", vehicle_id, driver->name(),
+               1.0 / period_s, options.domain_id);
+  double last_error_log_s = -1e9;
+  std::uint64_t suppressed = 0;
+  bool failing = false;
+  auto next = std::chrono::steady_clock::now();
+  while (!ipt::shutdown::requested()) {
+    std::deque<std::pair<Request, std::int64_t>> batch;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      batch.swap(inbox);
+    }
+    for (const auto& [req, arrived_ns] : batch) {
+      for (const Answer& a : desk.on_request(req, arrived_ns)) send(a);
+    }
+    const std::int64_t now_ns = ipt::time::now_ns();
+    const Reading r = driver->read(now_ns);
+    if (r.ok) {
+      if (failing) spdlog::info("sensor reading again after {} failed reads", suppressed);
+      failing = false;
+      suppressed = 0;
+      ipt::msg::TransmitterSample s;
+      s.vehicle_id(vehicle_id);
+      s.input_current_a(r.input_current_a);
+      s.input_voltage_v(r.input_voltage_v);
+      s.input_power_w(r.input_current_a * r.input_voltage_v);
+      s.inverter_state(ipt::msg::INVERTER_ON);
+      s.driver(driver->name());
+      samples.write(s, r.time_ns);
+      desk.on_sample(r.input_current_a, r.time_ns);
+    } else {
+      desk.on_failure(r.error);
+      failing = true;
+      const double now_s = ipt::time::monotonic_s();
+      if (now_s - last_error_log_s >= throttle_s) {
+        spdlog::warn("sensor read failed: {}{}", r.error,
+                     suppressed ? fmt::format(" ({} similar suppressed)", suppressed) : "");
+        last_error_log_s = now_s;
+        suppressed = 0;
+      } else {
+        ++suppressed;
+      }
+    }
+    for (const Answer& a : desk.poll(ipt::time::now_ns())) send(a);
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s));
+    const auto now = std::chrono::steady_clock::now();
+    if (next < now) next = now;  // overrun: do not try to catch up with a burst
+    // Wake in small steps so requests are registered promptly and shutdown is noticed.
+    while (std::chrono::steady_clock::now() < next && !ipt::shutdown::requested()) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now());
+      ipt::shutdown::wait_for(std::min(left, std::chrono::milliseconds(5)));
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!inbox.empty()) break;
+    }
+  }
+  spdlog::info("ipt-sensor: shutting down");
+  return 0;
+}
+
+}  // namespace ipt::sensor
