@@ -1,0 +1,69 @@
+// ipt-bench: the estimator's benchmarks.
+//   ipt-bench align --scenario FILE.yaml [--trials N] [--seed S] [--variants a,b,...] [--json]
+//   ipt-bench update [--seed S] [--particles 1875,100000,1000000] [--seconds T]
+#include <algorithm>
+#include <iostream>
+#include <sstream>
+
+#include "ipt/common/cli.hpp"
+#include "ipt/estimator/bench/align.hpp"
+#include "ipt/estimator/bench/update.hpp"
+#include "ipt/model/model_factory.hpp"
+
+int main(int argc, char** argv) {
+  using namespace ipt::estimator::bench;
+  ipt::cli::Program prog("ipt-bench", "Alignment and compute benchmarks of the estimator");
+  CLI::App& app = prog.app();
+  app.require_subcommand(1);
+  std::string scenario_path;
+  AlignOptions align;
+  std::string variants = "sis2d_i,sis2d_v,sis2d_c,sir2d_i,sir2d_v,sis3d_i,sis3d_v,ours";
+  bool json = false;
+  CLI::App* a = app.add_subcommand("align", "Seeded alignment trials on the plant simulator");
+  a->add_option("--scenario", scenario_path, "Scenario YAML")->required()->check(CLI::ExistingFile);
+  a->add_option("--trials", align.trials, "Trials per variant")->check(CLI::Range(1, 1000000));
+  a->add_option("--seed", align.seed, "Seed of the whole run (printed)");
+  a->add_option("--variants", variants, "Comma-separated variant names");
+  a->add_flag("--json", json, "Print JSON instead of the table");
+  std::uint64_t update_seed = 1;
+  std::vector<std::size_t> sizes = {1875, 100000, 1000000};
+  double seconds = 1.0;
+  std::string model_spec = "empirical:default";
+  CLI::App* u = app.add_subcommand("update", "ns per particle of a weight update and a resampling");
+  u->add_option("--seed", update_seed, "Seed (printed)");
+  u->add_option("--particles", sizes, "Particle counts")->delimiter(',');
+  u->add_option("--seconds", seconds, "Measuring time per figure")->check(CLI::Range(0.01, 60.0));
+  u->add_option("--model", model_spec, "Signal model spec (ipt::model factory)");
+
+  return prog.run(argc, argv, [&](const ipt::cli::Context&) {
+    if (*a) {
+      const Scenario scenario = load_scenario(scenario_path);
+      align.variants.clear();
+      std::stringstream ss(variants);
+      for (std::string v; std::getline(ss, v, ',');) {
+        if (v.empty()) continue;
+        const auto& known = known_variants();
+        if (std::find(known.begin(), known.end(), v) == known.end()) {
+          std::string all;
+          for (const auto& k : known) all += " " + k;
+          std::cerr << "ipt-bench: --variants: unknown variant '" << v << "'; known:" << all << "\n";
+          return ipt::cli::kExitUsage;
+        }
+        align.variants.push_back(v);
+      }
+      align.progress = [](const std::string& v, int done, int total) {
+        std::cerr << "ipt-bench align: " << v << " " << done << "/" << total << "\n";
+      };
+      std::cerr << "ipt-bench align: scenario " << scenario.name << ", seed " << align.seed << ", "
+                << align.trials << " trials per variant\n";
+      const auto stats = run_align(scenario, align);
+      std::cout << (json ? format_json(scenario, align.seed, stats)
+                         : format_table(scenario, align.seed, stats));
+      return 0;
+    }
+    const auto model = ipt::model::make_signal_model(model_spec);
+    std::cout << format_update(run_update(*model, sizes, update_seed, seconds), update_seed,
+                               model->name());
+    return 0;
+  });
+}

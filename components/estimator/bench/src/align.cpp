@@ -1,0 +1,406 @@
+#include "ipt/estimator/bench/align.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "ipt/model/empirical_model.hpp"
+
+namespace ipt::estimator::bench {
+
+using model::SignalKind;
+
+// ---------------------------------------------------------------------------------------------
+// Model
+
+MismatchedModel::MismatchedModel(std::shared_ptr<const model::SignalModel> base, double gain_error,
+                                 double distal_error_m)
+    : base_(std::move(base)), gain_(1.0 + gain_error), distal_error_m_(distal_error_m) {}
+
+double MismatchedModel::expected(SignalKind kind, double lateral_m, double distal_m) const {
+  return gain_ * base_->expected(kind, lateral_m, distal_m + distal_error_m_);
+}
+
+void MismatchedModel::valid_distal_range(double& lo_m, double& hi_m) const {
+  base_->valid_distal_range(lo_m, hi_m);
+  lo_m -= distal_error_m_;
+  hi_m -= distal_error_m_;
+}
+
+std::string MismatchedModel::name() const {
+  std::ostringstream o;
+  o << base_->name() << " x" << gain_ << " at h" << (distal_error_m_ >= 0 ? "+" : "")
+    << distal_error_m_;
+  return o.str();
+}
+
+ModelInfo build_filter_model(const Scenario& sc, std::uint64_t seed) {
+  const physics::Plant plant(sc.plant);
+  Rng rng(derive_seed(seed, 0x5EED5));
+  const std::vector<physics::SweepSample> sweeps = physics::generate_sweeps(plant, sc.sweeps, rng);
+  auto fitted = std::make_shared<const model::EmpiricalSignalModel>(
+      model::fit_empirical_model(sweeps, model::EmpiricalSignalModel::kDefaultFitLateralMaxM,
+                                 "ipt-bench sweeps of scenario " + sc.name));
+  ModelInfo info;
+  for (const auto& p : fitted->planes()) {
+    info.current_rmse_a += p.current_rmse_a / fitted->planes().size();
+    info.voltage_rmse_v += p.voltage_rmse_v / fitted->planes().size();
+  }
+  if (sc.model_gain_error != 0.0 || sc.model_distal_error_m != 0.0) {
+    info.model = std::make_shared<const MismatchedModel>(fitted, sc.model_gain_error,
+                                                         sc.model_distal_error_m);
+  } else {
+    info.model = fitted;
+  }
+  return info;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Variants
+
+const std::vector<std::string>& known_variants() {
+  static const std::vector<std::string> names = {
+      "sis2d_i", "sis2d_v", "sis2d_c", "sir2d_i", "sir2d_v", "sis3d_i", "sis3d_v",
+      "ours", "ours_i", "ours_v", "ours_c", "ours_i_mls", "ours_i_settled", "ours_i_entropy"};
+  return names;
+}
+
+namespace {
+
+// The distal prior of 3D filters: the scenario's range, or distal_m +- uncertainty, inside the
+// range the filter's model covers.
+void distal_prior(const Scenario& sc, const ModelInfo& info, double& lo, double& hi) {
+  double mlo = 0.0, mhi = 0.0;
+  info.model->valid_distal_range(mlo, mhi);
+  lo = sc.distal_known ? sc.distal_m - sc.distal_uncertainty_m : sc.distal_lo_m;
+  hi = sc.distal_known ? sc.distal_m + sc.distal_uncertainty_m : sc.distal_hi_m;
+  lo = std::max(lo, mlo);
+  hi = std::min(hi, mhi);
+  if (!(hi > lo)) {
+    throw std::invalid_argument("scenario " + sc.name + ": the h prior leaves the model's range");
+  }
+}
+
+double hypot2(double a, double b) { return std::sqrt(a * a + b * b); }
+
+}  // namespace
+
+SessionConfig make_variant(const std::string& name, const Scenario& sc, const ModelInfo& info) {
+  SessionConfig c;
+  c.filter.workspace = sc.workspace;
+  c.filter.particles = sc.particles;
+  c.gantry_speed_m_s = sc.sim.speed_m_s;
+  c.on_move_rate_hz = sc.sim.sample_rate_hz;
+  c.lateral_max_m = std::min(0.6, sc.workspace.diagonal_m());
+  // The noise the filters assume: the sensor noise of what they read, plus the model's own fit
+  // error (an empirical model is never exact).
+  const double n = std::max(1, sc.sim.settled_samples);
+  c.current_sigma_a = hypot2(sc.sim.current_noise_a / std::sqrt(n), info.current_rmse_a);
+  c.voltage_sigma_v = hypot2(sc.sim.voltage_noise_v / std::sqrt(n), info.voltage_rmse_v);
+  c.on_move_current_sigma_a = hypot2(sc.sim.current_noise_a, info.current_rmse_a);
+  double mlo = 0.0, mhi = 0.0;
+  info.model->valid_distal_range(mlo, mhi);
+  c.filter.distal_m = std::clamp(sc.distal_m, mlo, mhi);
+
+  auto signal_of = [&](char s) {
+    return s == 'i' ? SignalUse::kCurrent : s == 'v' ? SignalUse::kVoltage : SignalUse::kCombined;
+  };
+  const bool paper = name.rfind("sis", 0) == 0 || name.rfind("sir", 0) == 0;
+  if (paper) {
+    if (name.size() != 7 || name[5] != '_' || (name[6] != 'i' && name[6] != 'v' && name[6] != 'c')) {
+      throw std::invalid_argument("unknown variant '" + name + "'");
+    }
+    c.signal = signal_of(name[6]);
+    c.planner.kind = "mls";
+    c.filter.likelihood = LikelihoodKind::kGaussian;
+    c.filter.init = InitLayout::kUniform;
+    c.fuse_on_move = false;
+    if (name.compare(0, 3, "sir") == 0) {
+      c.filter.resampling = ResamplingPolicy::kOnceAboveThreshold;
+      c.filter.scheme = ResamplingScheme::kMultinomial;
+      c.filter.threshold_fraction = 0.02;
+    } else {
+      c.filter.resampling = ResamplingPolicy::kNever;
+    }
+    if (name.compare(3, 2, "3d") == 0) {
+      c.filter.distal_mode = DistalMode::kPlanes;
+      distal_prior(sc, info, c.filter.distal_lo_m, c.filter.distal_hi_m);
+      c.filter.distal_planes = 5;
+    } else if (name.compare(3, 2, "2d") == 0) {
+      c.filter.distal_mode = DistalMode::kFixed;
+    } else {
+      throw std::invalid_argument("unknown variant '" + name + "'");
+    }
+    return c;
+  }
+
+  static const std::map<std::string, int> ours = {
+      {"ours", 0}, {"ours_i", 1}, {"ours_v", 2}, {"ours_c", 3},
+      {"ours_i_mls", 4}, {"ours_i_settled", 5}, {"ours_i_entropy", 6}};
+  const auto it = ours.find(name);
+  if (it == ours.end()) {
+    std::string all;
+    for (const auto& v : known_variants()) all += (all.empty() ? "" : ", ") + v;
+    throw std::invalid_argument("unknown variant '" + name + "': expected one of " + all);
+  }
+  c.signal = it->second == 0 ? sc.signal
+             : it->second == 2 ? SignalUse::kVoltage
+             : it->second == 3 ? SignalUse::kCombined
+                               : SignalUse::kCurrent;
+  c.filter.init = InitLayout::kLowDiscrepancy;
+  c.filter.likelihood = LikelihoodKind::kGaussian;
+  c.filter.gain_prior_sigma = 0.1;
+  c.filter.resampling = ResamplingPolicy::kEss;
+  c.filter.scheme = ResamplingScheme::kSystematic;
+  c.filter.move = MoveStep::kMetropolis;
+  c.filter.distal_mode = DistalMode::kContinuous;
+  distal_prior(sc, info, c.filter.distal_lo_m, c.filter.distal_hi_m);
+  c.fuse_on_move = it->second != 5;
+  c.planner.kind = it->second == 4 ? "mls" : it->second == 6 ? "entropy" : "expected_moves";
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Trials
+
+namespace {
+
+class PlantWorld final : public sim::World {
+ public:
+  PlantWorld(const physics::Plant& plant, const physics::ReceiverPose& rx, double peak)
+      : plant_(plant), rx_(rx), peak_(peak) {}
+  sim::Signals truth(const Pose2& g) const override {
+    const physics::PlantTruth t = plant_.truth(physics::TransmitterPose{g.x_m, g.y_m, 0.0}, rx_);
+    return {t.input_current_a, t.rectified_voltage_v};
+  }
+  double efficiency(const Pose2& g) const override {
+    return plant_.efficiency(physics::TransmitterPose{g.x_m, g.y_m, 0.0}, rx_);
+  }
+  double peak_efficiency() const override { return peak_; }
+
+ private:
+  const physics::Plant& plant_;
+  physics::ReceiverPose rx_;
+  double peak_;
+};
+
+struct Geometry {
+  Pose2 start;
+  Pose2 receiver;
+  double distal_m;
+  double yaw_rad;
+};
+
+Geometry draw_geometry(const Scenario& sc, std::uint64_t seed, int trial) {
+  Rng g(derive_seed(seed, static_cast<std::uint64_t>(trial) * 4 + 0));
+  Geometry geo;
+  geo.receiver = {0.5 * sc.workspace.size_x_m + sc.receiver_region_x_m * (uniform01(g) - 0.5),
+                  0.5 * sc.workspace.size_y_m + sc.receiver_region_y_m * (uniform01(g) - 0.5)};
+  geo.start = {sc.workspace.size_x_m * uniform01(g), sc.workspace.size_y_m * uniform01(g)};
+  geo.distal_m = sc.distal_known ? sc.distal_m : uniform(g, sc.distal_lo_m, sc.distal_hi_m);
+  geo.yaw_rad = sc.receiver_yaw_random ? uniform(g, 0.0, M_PI / 2.0) : 0.0;
+  return geo;
+}
+
+// Peak efficiency per h is expensive (a search); cache it on a 1 mm grid of h.
+class PeakCache {
+ public:
+  explicit PeakCache(const physics::Plant& plant) : plant_(plant) {}
+  double at(double distal_m) {
+    const long key = std::lround(distal_m * 1e4);
+    auto it = cache_.find(key);
+    if (it != cache_.end()) return it->second;
+    const double v = plant_.peak_efficiency(distal_m);
+    cache_.emplace(key, v);
+    return v;
+  }
+
+ private:
+  const physics::Plant& plant_;
+  std::map<long, double> cache_;
+};
+
+struct Runner {
+  const Scenario& sc;
+  physics::Plant plant;
+  PeakCache peaks;
+  explicit Runner(const Scenario& s) : sc(s), plant(s.plant), peaks(plant) {}
+
+  sim::TrialResult run(const ModelInfo& info, const SessionConfig& config,
+                       AlignmentSession& session, std::uint64_t seed, int trial) {
+    const Geometry geo = draw_geometry(sc, seed, trial);
+    physics::ReceiverPose rx;
+    rx.x_m = geo.receiver.x_m;
+    rx.y_m = geo.receiver.y_m;
+    rx.z_m = -geo.distal_m;
+    rx.yaw_rad = geo.yaw_rad;
+    const PlantWorld world(plant, rx, peaks.at(geo.distal_m));
+    sim::TrialSetup setup;
+    setup.start = geo.start;
+    setup.receiver = geo.receiver;
+    setup.receiver_distal_m = geo.distal_m;
+    setup.seed = derive_seed(seed, static_cast<std::uint64_t>(trial) * 4 + 1);
+    Rng noise(derive_seed(seed, static_cast<std::uint64_t>(trial) * 4 + 2));
+    (void)info;
+    return sim::run_trial(session, config, world, setup, sc.sim, noise);
+  }
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  // Nearest rank.
+  const auto rank = static_cast<std::size_t>(std::ceil(p * v.size()));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+}  // namespace
+
+sim::TrialResult run_one(const Scenario& scenario, const ModelInfo& info,
+                         const SessionConfig& config, AlignmentSession& session,
+                         std::uint64_t seed, int trial) {
+  Runner runner(scenario);
+  return runner.run(info, config, session, seed, trial);
+}
+
+std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt) {
+  const ModelInfo info = build_filter_model(sc, opt.seed);
+  Runner runner(sc);
+  std::vector<VariantStats> out;
+  for (const std::string& name : opt.variants) {
+    const SessionConfig config = make_variant(name, sc, info);
+    AlignmentSession session(info.model);
+    VariantStats st;
+    st.name = name;
+    std::vector<double> moves, errors, h_errors, coupled_moves, eff;
+    double readings = 0, ratio = 0, path_ratio = 0, time_s = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto last = t0;
+    for (int k = 0; k < opt.trials; ++k) {
+      const sim::TrialResult r = runner.run(info, config, session, opt.seed, k);
+      ++st.trials;
+      (r.initially_coupled ? st.initially_coupled : st.initially_uncoupled) += 1;
+      moves.push_back(r.moves);
+      if (r.initially_coupled) coupled_moves.push_back(r.moves);
+      errors.push_back(r.error_m);
+      h_errors.push_back(r.h_error_m);
+      eff.push_back(r.efficiency);
+      readings += r.readings;
+      ratio += r.efficiency_ratio;
+      // Against at least 1 cm: a start right above the receiver would divide by ~0.
+      path_ratio += r.path_m / std::max(r.straight_m, 0.01);
+      time_s += r.time_s;
+      if (!r.aligned || r.error_m > kFailureErrorM) ++st.failures;
+      const auto now = std::chrono::steady_clock::now();
+      if (opt.progress && (now - last > std::chrono::seconds(2) || k + 1 == opt.trials)) {
+        opt.progress(name, k + 1, opt.trials);
+        last = now;
+      }
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double n = std::max(1, st.trials);
+    auto mean = [](const std::vector<double>& v) {
+      double s = 0;
+      for (double x : v) s += x;
+      return v.empty() ? 0.0 : s / v.size();
+    };
+    st.moves_mean = mean(moves);
+    st.moves_p95 = percentile(moves, 0.95);
+    st.moves_mean_coupled = mean(coupled_moves);
+    double var = 0;
+    for (double m : coupled_moves) var += (m - st.moves_mean_coupled) * (m - st.moves_mean_coupled);
+    st.moves_std_coupled = coupled_moves.size() > 1 ? std::sqrt(var / (coupled_moves.size() - 1)) : 0;
+    st.readings_mean = readings / n;
+    st.error_mean_m = mean(errors);
+    st.error_median_m = percentile(errors, 0.5);
+    st.error_p99_m = percentile(errors, 0.99);
+    st.efficiency_mean = mean(eff);
+    var = 0;
+    for (double e : eff) var += (e - st.efficiency_mean) * (e - st.efficiency_mean);
+    st.efficiency_std = eff.size() > 1 ? std::sqrt(var / (eff.size() - 1)) : 0;
+    st.efficiency_ratio_mean = ratio / n;
+    st.path_ratio_mean = path_ratio / n;
+    st.time_s_mean = time_s / n;
+    st.h_error_mean_m = mean(h_errors);
+    st.h_error_median_m = percentile(h_errors, 0.5);
+    st.wall_s_per_trial = wall / n;
+    out.push_back(st);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output
+
+std::string format_table(const Scenario& sc, std::uint64_t seed, const std::vector<VariantStats>& v) {
+  std::ostringstream o;
+  o << "scenario " << sc.name << "  seed " << seed << "  h "
+    << (sc.distal_known ? std::to_string(sc.distal_m * 100).substr(0, 5) + " cm"
+                        : "unknown in [" + std::to_string(sc.distal_lo_m * 100).substr(0, 4) + ", " +
+                              std::to_string(sc.distal_hi_m * 100).substr(0, 4) + "] cm")
+    << "\n";
+  o << std::left << std::setw(16) << "filter" << std::right << std::setw(9) << "IU,IC"
+    << std::setw(10) << "err mean" << std::setw(9) << "err med" << std::setw(9) << "err p99"
+    << std::setw(8) << "eta" << std::setw(8) << "sd eta" << std::setw(8) << "ratio"
+    << std::setw(8) << "IC mv" << std::setw(8) << "sd IC" << std::setw(8) << "moves"
+    << std::setw(6) << "p95" << std::setw(8) << "reads" << std::setw(7) << "path"
+    << std::setw(8) << "time s" << std::setw(8) << "h err" << std::setw(6) << "fail"
+    << std::setw(9) << "ms/trial" << "\n";
+  o << std::fixed;
+  for (const VariantStats& s : v) {
+    std::ostringstream split;
+    split << s.initially_uncoupled << "," << s.initially_coupled;
+    o << std::left << std::setw(16) << s.name << std::right << std::setw(9) << split.str()
+      << std::setprecision(2) << std::setw(7) << s.error_mean_m * 100 << " cm" << std::setw(6)
+      << s.error_median_m * 1000 << " mm" << std::setprecision(1) << std::setw(6)
+      << s.error_p99_m * 1000 << " mm" << std::setprecision(1) << std::setw(7)
+      << s.efficiency_mean * 100 << "%" << std::setprecision(2) << std::setw(7)
+      << s.efficiency_std * 100 << "%" << std::setprecision(4) << std::setw(8)
+      << s.efficiency_ratio_mean << std::setprecision(2) << std::setw(8) << s.moves_mean_coupled
+      << std::setw(8) << s.moves_std_coupled << std::setw(8) << s.moves_mean << std::setprecision(0)
+      << std::setw(6) << s.moves_p95 << std::setprecision(2) << std::setw(8) << s.readings_mean
+      << std::setw(7) << s.path_ratio_mean << std::setprecision(1) << std::setw(8) << s.time_s_mean
+      << std::setprecision(1) << std::setw(5) << s.h_error_mean_m * 1000 << "mm" << std::setw(5)
+      << s.failures << std::setprecision(1) << std::setw(9) << s.wall_s_per_trial * 1000 << "\n";
+  }
+  o << "err: final lateral distance to the receiver; eta: achieved efficiency (ratio: over the peak "
+       "at that h); IC mv: moves of initially coupled trials (the paper's 'Avg. Speed'); moves: "
+       "all trials; path: travelled / straight line; h err: |estimated - true| distal "
+       "separation; fail: not aligned within 30 moves or > 3 cm off\n";
+  return o.str();
+}
+
+std::string format_json(const Scenario& sc, std::uint64_t seed, const std::vector<VariantStats>& v) {
+  nlohmann::ordered_json j;
+  j["scenario"] = sc.name;
+  j["seed"] = seed;
+  j["variants"] = nlohmann::ordered_json::array();
+  for (const VariantStats& s : v) {
+    nlohmann::ordered_json e;
+    e["name"] = s.name;
+    e["trials"] = s.trials;
+    e["initially_uncoupled"] = s.initially_uncoupled;
+    e["initially_coupled"] = s.initially_coupled;
+    e["moves_mean"] = s.moves_mean;
+    e["moves_p95"] = s.moves_p95;
+    e["moves_mean_coupled"] = s.moves_mean_coupled;
+    e["readings_mean"] = s.readings_mean;
+    e["error_mean_m"] = s.error_mean_m;
+    e["error_median_m"] = s.error_median_m;
+    e["error_p99_m"] = s.error_p99_m;
+    e["efficiency_mean"] = s.efficiency_mean;
+    e["efficiency_ratio_mean"] = s.efficiency_ratio_mean;
+    e["path_ratio_mean"] = s.path_ratio_mean;
+    e["time_s_mean"] = s.time_s_mean;
+    e["failures"] = s.failures;
+    j["variants"].push_back(e);
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace ipt::estimator::bench

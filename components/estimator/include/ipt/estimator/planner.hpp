@@ -1,0 +1,88 @@
+// Next-pose planners: given the posterior and the gantry pose, where should the gantry go next,
+// or is it aligned?
+//
+//   mls             the paper's rule: go to the highest-weight particle; aligned when that
+//                   particle is within mls_stop_m of the gantry.
+//   expected_moves  picks, among candidate poses, the one that minimises the expected number of
+//                   moves still needed plus a path-length cost. For each candidate it predicts,
+//                   on a posterior subsample, the readings the move would produce (the settled
+//                   reading at the candidate and, when the transmitter current is sampled on the
+//                   move, the samples along the straight path) and from them the posterior each
+//                   hypothesis would leave behind: P1 = chance that the move ends aligned,
+//                   P2 = chance that the next move will. E[moves] = 1 + (1 - P1)(2 - P2).
+//   entropy         same prediction, minimises the expected posterior entropy instead.
+// The two information planners share the stopping rule and the final refinement:
+//   concentrated    posterior mass within stop_radius_m of the mode >= stop_mass
+//                   (the spread of the belief, not the signal level: the signal is flat at the
+//                   peak and says little about a few millimetres there);
+//   refine          concentrated but the gantry is more than stop_pose_tolerance_m from the mode:
+//                   move to the mode;
+//   aligned         concentrated and the gantry is at the mode.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "ipt/estimator/particle_filter.hpp"
+#include "ipt/estimator/random.hpp"
+#include "ipt/estimator/types.hpp"
+
+namespace ipt::estimator {
+
+struct PlannerConfig {
+  std::string kind{"mls"};  // mls | expected_moves | entropy
+  double mls_stop_m{0.01};
+
+  double stop_radius_m{0.004};
+  double stop_mass{0.9};
+  double stop_pose_tolerance_m{0.002};
+
+  int subsample{48};             // posterior particles the predictions are made on
+  int grid{6};                   // grid x grid candidate poses over the workspace
+  int candidate_particles{24};   // plus this many subsample particles as candidates
+  double success_radius_m{0.01}; // a hypothesis this close to the pose counts as aligned
+  double path_cost_per_m{0.5};   // moves per metre of travel: trades moves against path/time
+  double path_point_spacing_m{0.015};
+  double info_temper{0.25};      // shrinks predicted information: the model is not perfect
+};
+
+void validate(const PlannerConfig& config);
+
+// What the planner may assume the next move will observe.
+struct SensingPlan {
+  bool settled_current{true};
+  double settled_current_sigma_a{0.003};
+  bool settled_voltage{false};
+  double settled_voltage_sigma_v{0.3};
+  bool current_on_move{false};
+  double on_move_spacing_m{0.003};  // gantry speed / sample rate
+  double on_move_current_sigma_a{0.005};
+};
+
+struct PlanDecision {
+  enum class Kind {
+    kMove,     // command the gantry to `target`
+    kAligned,  // stopping rule met at the current pose
+  };
+  Kind kind{Kind::kMove};
+  Pose2 target;
+  const char* reason{""};  // "mls", "explore", "refine", "converged"
+  double expected_moves{0.0};
+};
+
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  virtual PlanDecision plan(const ParticleFilter& filter, const Estimate& estimate,
+                            const Pose2& current, const SensingPlan& sensing, Rng& rng) = 0;
+  virtual const char* name() const = 0;
+};
+
+// Throws std::invalid_argument for an unknown kind or bad parameters.
+std::unique_ptr<Planner> make_planner(const PlannerConfig& config);
+
+// The shared stopping rule.
+bool posterior_concentrated(const ParticleFilter& filter, const Estimate& estimate,
+                            const PlannerConfig& config);
+
+}  // namespace ipt::estimator

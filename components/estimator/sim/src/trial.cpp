@@ -1,0 +1,83 @@
+#include "ipt/estimator/sim/trial.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ipt::estimator::sim {
+
+namespace {
+
+double clip0(double v) { return v > 0.0 ? v : 0.0; }  // unipolar ADC, like the plant's sensors
+
+SignalValues settled_reading(const World& world, const Pose2& p, const SimParams& sim, Rng& noise) {
+  const Signals s = world.truth(p);
+  const double k = 1.0 / std::sqrt(static_cast<double>(std::max(1, sim.settled_samples)));
+  SignalValues v;
+  // Fixed draw order (current, voltage, loss) so that the noise stream does not depend on the
+  // signal the variant uses.
+  const double nc = standard_normal(noise);
+  const double nv = standard_normal(noise);
+  const double loss = uniform01(noise);
+  v.input_current_a = clip0(s.input_current_a + sim.current_noise_a * k * nc);
+  if (loss >= sim.voltage_loss_probability) {
+    v.rectified_voltage_v = clip0(s.rectified_voltage_v + sim.voltage_noise_v * k * nv);
+  }
+  return v;
+}
+
+}  // namespace
+
+TrialResult run_trial(AlignmentSession& session, const SessionConfig& config, const World& world,
+                      const TrialSetup& setup, const SimParams& sim, Rng& noise) {
+  TrialResult r;
+  session.start(config, setup.seed);
+  Pose2 pose = setup.start;
+  r.straight_m = distance_m(setup.start, setup.receiver);
+  r.initially_coupled = r.straight_m < kCouplingRangeM;
+  session.add_reading(pose, settled_reading(world, pose, sim, noise), ReadingMode::kSettled);
+  r.time_s += sim.dwell_s;
+  const double sample_dt = 1.0 / sim.sample_rate_hz;
+  for (;;) {
+    const PlanDecision d = session.next_pose();
+    if (d.kind == PlanDecision::Kind::kAligned) {
+      r.aligned = true;
+      break;
+    }
+    if (session.gave_up()) {
+      r.gave_up = true;
+      break;
+    }
+    const double length = distance_m(pose, d.target);
+    const double travel_s = length / sim.speed_m_s;
+    if (config.fuse_on_move && length > 0.0) {
+      const double ux = (d.target.x_m - pose.x_m) / length, uy = (d.target.y_m - pose.y_m) / length;
+      for (double t = sample_dt; t < travel_s; t += sample_dt) {
+        const double s = sim.speed_m_s * t;
+        const Pose2 at{pose.x_m + ux * s, pose.y_m + uy * s};
+        const double stamp_s = std::max(0.0, s - sim.speed_m_s * sim.pose_latency_s);
+        const Pose2 stamped{pose.x_m + ux * stamp_s, pose.y_m + uy * stamp_s};
+        SignalValues v;
+        v.input_current_a =
+            clip0(world.truth(at).input_current_a + sim.current_noise_a * standard_normal(noise));
+        session.add_reading(stamped, v, ReadingMode::kOnMove);
+      }
+    }
+    r.path_m += length;
+    r.time_s += travel_s + sim.dwell_s;
+    pose = d.target;
+    session.add_reading(pose, settled_reading(world, pose, sim, noise), ReadingMode::kSettled);
+  }
+  r.moves = session.moves();
+  r.readings = session.readings();
+  r.on_move_samples = session.on_move_samples();
+  r.final_pose = pose;
+  r.error_m = distance_m(pose, setup.receiver);
+  r.efficiency = world.efficiency(pose);
+  const double peak = world.peak_efficiency();
+  r.efficiency_ratio = peak > 0.0 ? r.efficiency / peak : 0.0;
+  r.final_estimate = session.estimate();
+  r.h_error_m = std::abs(r.final_estimate.mode_h_m - setup.receiver_distal_m);
+  return r;
+}
+
+}  // namespace ipt::estimator::sim

@@ -1,0 +1,327 @@
+#include "ipt/estimator/planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+#include <cstdio>
+#include <cstdlib>
+
+namespace ipt::estimator {
+
+using model::SignalKind;
+
+namespace {
+
+template <class T>
+[[noreturn]] void reject(const std::string& field, T value, const std::string& expected) {
+  std::ostringstream msg;
+  msg << "planner config: " << field << " = " << value << ", expected " << expected;
+  throw std::invalid_argument(msg.str());
+}
+
+}  // namespace
+
+void validate(const PlannerConfig& c) {
+  if (c.kind != "mls" && c.kind != "expected_moves" && c.kind != "entropy") {
+    reject("kind", c.kind, "mls, expected_moves or entropy");
+  }
+  if (!(c.mls_stop_m > 0.0)) reject("mls_stop_m", c.mls_stop_m, "> 0 m");
+  if (!(c.stop_radius_m > 0.0)) reject("stop_radius_m", c.stop_radius_m, "> 0 m");
+  if (!(c.stop_mass > 0.0 && c.stop_mass <= 1.0)) reject("stop_mass", c.stop_mass, "in (0, 1]");
+  if (!(c.stop_pose_tolerance_m >= 0.0)) {
+    reject("stop_pose_tolerance_m", c.stop_pose_tolerance_m, ">= 0 m");
+  }
+  if (c.subsample < 4 || c.subsample > 1024) reject("subsample", c.subsample, "4..1024");
+  if (c.grid < 0 || c.grid > 64) reject("grid", c.grid, "0..64");
+  if (c.candidate_particles < 0 || c.candidate_particles > 1024) {
+    reject("candidate_particles", c.candidate_particles, "0..1024");
+  }
+  if (!(c.success_radius_m > 0.0)) reject("success_radius_m", c.success_radius_m, "> 0 m");
+  if (!(c.path_cost_per_m >= 0.0)) reject("path_cost_per_m", c.path_cost_per_m, ">= 0");
+  if (!(c.path_point_spacing_m > 0.0)) {
+    reject("path_point_spacing_m", c.path_point_spacing_m, "> 0 m");
+  }
+  if (!(c.info_temper > 0.0 && c.info_temper <= 1.0)) {
+    reject("info_temper", c.info_temper, "in (0, 1]");
+  }
+}
+
+bool posterior_concentrated(const ParticleFilter& filter, const Estimate& estimate,
+                            const PlannerConfig& config) {
+  return filter.mass_within(estimate.mode, config.stop_radius_m) >= config.stop_mass;
+}
+
+namespace {
+
+class MlsPlanner final : public Planner {
+ public:
+  explicit MlsPlanner(const PlannerConfig& c) : config_(c) {}
+  PlanDecision plan(const ParticleFilter&, const Estimate& estimate, const Pose2& current,
+                    const SensingPlan&, Rng&) override {
+    PlanDecision d;
+    d.target = estimate.best;
+    if (distance_m(estimate.best, current) < config_.mls_stop_m) {
+      d.kind = PlanDecision::Kind::kAligned;
+      d.target = current;
+      d.reason = "converged";
+    } else {
+      d.reason = "mls";
+    }
+    return d;
+  }
+  const char* name() const override { return "mls"; }
+
+ private:
+  PlannerConfig config_;
+};
+
+// A weighted posterior subsample: the hypotheses the planner reasons about.
+struct Hypotheses {
+  std::vector<std::size_t> index;  // particle index in the filter
+  std::vector<double> weight;      // sums to 1
+  std::vector<Pose2> pos;
+};
+
+Hypotheses subsample(const ParticleFilter& f, int m, Rng& rng) {
+  Hypotheses hs;
+  std::vector<std::uint32_t> idx;
+  resample_indices(ResamplingScheme::kSystematic, f.weights().data(), f.size(),
+                   static_cast<std::size_t>(m), rng, idx);
+  const double unit = 1.0 / m;
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    if (k > 0 && idx[k] == idx[k - 1]) {
+      hs.weight.back() += unit;
+      continue;
+    }
+    hs.index.push_back(idx[k]);
+    hs.weight.push_back(unit);
+    hs.pos.push_back({f.x(idx[k]), f.y(idx[k])});
+  }
+  return hs;
+}
+
+class InfoPlanner final : public Planner {
+ public:
+  InfoPlanner(const PlannerConfig& c, bool entropy) : config_(c), entropy_(entropy) {}
+
+  PlanDecision plan(const ParticleFilter& f, const Estimate& est, const Pose2& current,
+                    const SensingPlan& sensing, Rng& rng) override {
+    PlanDecision d;
+    if (posterior_concentrated(f, est, config_)) {
+      if (distance_m(est.mode, current) <= config_.stop_pose_tolerance_m) {
+        d.kind = PlanDecision::Kind::kAligned;
+        d.target = current;
+        d.reason = "converged";
+      } else {
+        d.target = f.config().workspace.clamp(est.mode);
+        d.reason = "refine";
+        d.expected_moves = 1.0;
+      }
+      return d;
+    }
+    const Hypotheses hs = subsample(f, config_.subsample, rng);
+    std::vector<Pose2> candidates = make_candidates(f, est, hs);
+    double best_score = 1e300;
+    Pose2 best = est.mode;
+    double best_moves = 0.0;
+    bandwidth_m_ = kde_bandwidth(hs, est);
+    for (const Pose2& c : candidates) {
+      // A move must move: a reading where the last one was taken adds nothing.
+      if (distance_m(c, current) < config_.success_radius_m) continue;
+      double moves = 0.0;
+      const double score = evaluate(f, hs, current, c, sensing, moves);
+      if (score < best_score) {
+        best_score = score;
+        best = c;
+        best_moves = moves;
+      }
+    }
+    d.target = best;
+    d.reason = "explore";
+    d.expected_moves = best_moves;
+    return d;
+  }
+  const char* name() const override { return entropy_ ? "entropy" : "expected_moves"; }
+
+ private:
+  std::vector<Pose2> make_candidates(const ParticleFilter& f, const Estimate& est,
+                                     const Hypotheses& hs) const {
+    std::vector<Pose2> c;
+    const Workspace& ws = f.config().workspace;
+    for (int i = 0; i < config_.grid; ++i) {
+      for (int j = 0; j < config_.grid; ++j) {
+        c.push_back({ws.size_x_m * (i + 0.5) / config_.grid, ws.size_y_m * (j + 0.5) / config_.grid});
+      }
+    }
+    c.push_back(ws.clamp(est.mode));
+    c.push_back(est.best);
+    // The heaviest subsample particles (a posterior mode is where an aligned move ends).
+    std::vector<std::size_t> order(hs.pos.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return hs.weight[a] > hs.weight[b]; });
+    const std::size_t take =
+        std::min(order.size(), static_cast<std::size_t>(config_.candidate_particles));
+    for (std::size_t k = 0; k < take; ++k) c.push_back(hs.pos[order[k]]);
+    return c;
+  }
+
+  // Kernel width for the posterior density the subsample stands for: about the spacing of the
+  // subsample over the cloud, never below the success radius.
+  double kde_bandwidth(const Hypotheses& hs, const Estimate& est) const {
+    const double spacing = 2.0 * est.spread_m / std::sqrt(static_cast<double>(hs.pos.size()));
+    return std::max(config_.success_radius_m, spacing);
+  }
+
+  double density(const Hypotheses& hs, const Pose2& q) const {
+    const double inv2b2 = 0.5 / (bandwidth_m_ * bandwidth_m_);
+    double d = 0.0;
+    for (std::size_t i = 0; i < hs.pos.size(); ++i) {
+      const double dx = hs.pos[i].x_m - q.x_m, dy = hs.pos[i].y_m - q.y_m;
+      d += hs.weight[i] * std::exp(-(dx * dx + dy * dy) * inv2b2);
+    }
+    return d;
+  }
+
+  // Lower is better. `moves_out` gets the expected number of moves (expected_moves kind).
+  double evaluate(const ParticleFilter& f, const Hypotheses& hs, const Pose2& from,
+                  const Pose2& to, const SensingPlan& s, double& moves_out) {
+    const std::size_t m = hs.pos.size();
+    const double length = distance_m(from, to);
+    // Features: predicted reading / sigma, with each path point standing for the on-move
+    // samples it represents.
+    points_.clear();
+    if (s.current_on_move && length > 0.0) {
+      const int steps = std::max(1, static_cast<int>(length / config_.path_point_spacing_m));
+      const double spacing = length / steps;
+      const double per_point = spacing / s.on_move_spacing_m;
+      const double wgt = std::sqrt(per_point) / s.on_move_current_sigma_a;
+      for (int k = 1; k <= steps; ++k) {
+        const double t = static_cast<double>(k) / steps;
+        points_.push_back({{from.x_m + t * (to.x_m - from.x_m), from.y_m + t * (to.y_m - from.y_m)},
+                           SignalKind::kInputCurrent, wgt});
+      }
+    }
+    if (s.settled_current) {
+      points_.push_back({to, SignalKind::kInputCurrent, 1.0 / s.settled_current_sigma_a});
+    }
+    if (s.settled_voltage) {
+      points_.push_back({to, SignalKind::kRectifiedVoltage, 1.0 / s.settled_voltage_sigma_v});
+    }
+    const std::size_t p = points_.size();
+    feat_.assign(m * p, 0.0f);
+    for (std::size_t i = 0; i < m; ++i) {
+      for (std::size_t k = 0; k < p; ++k) {
+        feat_[i * p + k] = static_cast<float>(
+            f.expected(hs.index[i], points_[k].pose, points_[k].kind) * points_[k].scale);
+      }
+    }
+    // Expected posterior if hypothesis j is true: post_j(i) ~ w_i exp(-temper D_ij / 2), with D
+    // the squared Mahalanobis distance between the readings i and j predict (the expected
+    // log-likelihood gap).
+    dist_.assign(m * m, 0.0f);
+    for (std::size_t i = 0; i < m; ++i) {
+      const float* fi = &feat_[i * p];
+      for (std::size_t j = i + 1; j < m; ++j) {
+        const float* fj = &feat_[j * p];
+        float acc = 0.0f;
+        for (std::size_t k = 0; k < p; ++k) {
+          const float dd = fi[k] - fj[k];
+          acc += dd * dd;
+        }
+        dist_[i * m + j] = dist_[j * m + i] = acc;
+      }
+    }
+    const double half_t = 0.5 * config_.info_temper;
+    const double succ2 = config_.success_radius_m * config_.success_radius_m;
+    const double stop2 = config_.stop_radius_m * config_.stop_radius_m;
+    double p1 = 0.0, p2 = 0.0, expected_entropy = 0.0;
+    post_.resize(m);
+    for (std::size_t j = 0; j < m; ++j) {
+      double total = 0.0;
+      for (std::size_t i = 0; i < m; ++i) {
+        post_[i] = hs.weight[i] * std::exp(-half_t * dist_[j * m + i]);
+        total += post_[i];
+      }
+      const double dxj = hs.pos[j].x_m - to.x_m, dyj = hs.pos[j].y_m - to.y_m;
+      if (entropy_) {
+        double h = 0.0;
+        for (std::size_t i = 0; i < m; ++i) {
+          const double q = post_[i] / total;
+          if (q > 0.0) h -= q * std::log(q);
+        }
+        expected_entropy += hs.weight[j] * h;
+        continue;
+      }
+      if (dxj * dxj + dyj * dyj <= succ2) {
+        double near = 0.0;
+        for (std::size_t i = 0; i < m; ++i) {
+          const double dx = hs.pos[i].x_m - to.x_m, dy = hs.pos[i].y_m - to.y_m;
+          if (dx * dx + dy * dy <= stop2) near += post_[i];
+        }
+        if (near >= config_.stop_mass * total) p1 += hs.weight[j];
+      }
+      // Mass the predicted posterior keeps near the truth: 1 when j is told apart from every
+      // other hypothesis, 1/k when k of them predict the same readings.
+      double near_j = 0.0;
+      for (std::size_t i = 0; i < m; ++i) {
+        const double dx = hs.pos[i].x_m - hs.pos[j].x_m, dy = hs.pos[i].y_m - hs.pos[j].y_m;
+        if (dx * dx + dy * dy <= succ2) near_j += post_[i];
+      }
+      {
+        // A straight path and its end reading cannot tell j from its mirror image across the
+        // path line (same distance to every point of the line). The subsample rarely holds that
+        // image, so weigh it by the posterior density there: the next move picks the likelier of
+        // the two.
+        double share = 1.0;
+        if (length > 0.0) {
+          const double ux = (to.x_m - from.x_m) / length, uy = (to.y_m - from.y_m) / length;
+          const double rx = hs.pos[j].x_m - from.x_m, ry = hs.pos[j].y_m - from.y_m;
+          const double along = rx * ux + ry * uy;
+          const double off = -rx * uy + ry * ux;  // signed distance from the line
+          if (2.0 * std::abs(off) > config_.success_radius_m) {
+            const Pose2 mirror{from.x_m + along * ux + off * uy, from.y_m + along * uy - off * ux};
+            const double dj = density(hs, hs.pos[j]);
+            const double dm = f.config().workspace.contains(mirror.x_m, mirror.y_m)
+                                  ? density(hs, mirror)
+                                  : 0.0;
+            share = dj + dm > 0.0 ? dj / (dj + dm) : 1.0;
+          }
+        }
+        p2 += hs.weight[j] * share * near_j / total;
+      }
+    }
+    if (entropy_) {
+      moves_out = 0.0;
+      return expected_entropy + config_.path_cost_per_m * length;
+    }
+    const double moves = 1.0 + (1.0 - p1) * (2.0 - p2);
+    moves_out = moves;
+    if (getenv("IPT_PLAN_DEBUG")) fprintf(stderr, "cand %.3f %.3f p1 %.3f p2 %.3f m %zu p %zu\n", to.x_m, to.y_m, p1, p2, m, p);
+    return moves + config_.path_cost_per_m * length;
+  }
+
+  struct Point {
+    Pose2 pose;
+    SignalKind kind;
+    double scale;
+  };
+  PlannerConfig config_;
+  bool entropy_;
+  std::vector<Point> points_;
+  std::vector<float> feat_, dist_;
+  std::vector<double> post_;
+  double bandwidth_m_{0.01};
+};
+
+}  // namespace
+
+std::unique_ptr<Planner> make_planner(const PlannerConfig& config) {
+  validate(config);
+  if (config.kind == "mls") return std::make_unique<MlsPlanner>(config);
+  return std::make_unique<InfoPlanner>(config, config.kind == "entropy");
+}
+
+}  // namespace ipt::estimator
