@@ -1,0 +1,101 @@
+#include <spdlog/spdlog.h>
+
+#include <deque>
+#include <mutex>
+
+#include "ipt/bridge/bridge_app.hpp"
+#include "ipt/bridge/sqlite.hpp"
+#include "ipt/common/shutdown.hpp"
+#include "ipt/common/time.hpp"
+#include "ipt/dds/dds.hpp"
+#include "ipt/radio/service.hpp"
+#include "nodePubSubTypes.h"
+
+namespace ipt::bridge {
+
+config::Schema archive_schema() {
+  config::Schema s;
+  s.add_string("archive.path", "/var/lib/ipt/node-archive.sqlite", "SQLite file holding every reading once");
+  s.add_string("archive.acker_id", "fleet-archive", "acker_id of the NodeDataAck this archive sends");
+  return s;
+}
+
+int run_archive(const cli::Context& ctx) {
+  const auto& cfg = ctx.config;
+  const std::string acker = cfg.get_string("archive.acker_id");
+  ipt::shutdown::install_handlers();
+  Database db(cfg.get_string("archive.path"));
+  db.exec(
+      "CREATE TABLE IF NOT EXISTS readings(node TEXT NOT NULL, record_id INTEGER NOT NULL, "
+      "taken_ns INTEGER NOT NULL, vwc REAL, temperature_k REAL, conductivity_s_m REAL, "
+      "received_ns INTEGER NOT NULL, PRIMARY KEY(node, record_id))");
+  db.exec("CREATE TABLE IF NOT EXISTS stats(name TEXT PRIMARY KEY, value INTEGER NOT NULL)");
+  Statement insert(db,
+                   "INSERT OR IGNORE INTO readings(node, record_id, taken_ns, vwc, temperature_k, "
+                   "conductivity_s_m, received_ns) VALUES(?,?,?,?,?,?,?)");
+  Statement bump(db,
+                 "INSERT INTO stats(name, value) VALUES(?, ?) ON CONFLICT(name) DO UPDATE SET value=value+excluded.value");
+
+  ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-node-archive");
+  ipt::dds::Writer<ipt::msg::NodeDataAckPubSubType> ack_writer(participant, ipt::dds::topics::kNodeDataAck,
+                                                               ipt::dds::roles::kCommandWriter);
+  std::mutex mutex;
+  std::deque<ipt::msg::NodeData> queue;
+  ipt::dds::Reader<ipt::msg::NodeDataPubSubType> reader(
+      participant, ipt::dds::topics::kNodeData, ipt::dds::roles::kFieldLinkReader,
+      [&](const ipt::msg::NodeData& d, const ipt::dds::SampleContext&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (queue.size() < 100000) queue.push_back(d);
+      });
+
+  std::uint64_t fresh_total = 0, dup_total = 0;
+  ipt::service::Watchdog watchdog;
+  ipt::service::notify_ready("archiving");
+  double last_log_s = ipt::time::monotonic_s();
+  while (!ipt::shutdown::requested()) {
+    std::deque<ipt::msg::NodeData> batch;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      batch.swap(queue);
+    }
+    for (const auto& d : batch) {
+      if (d.records().empty()) continue;
+      std::int64_t fresh = 0;
+      std::uint32_t last = 0;
+      {
+        Transaction tx(db);
+        for (const auto& r : d.records()) {
+          insert.bind(1, d.node_id().to_string()).bind(2, std::int64_t{r.record_id()}).bind(3, std::int64_t{r.taken_time_ns()});
+          insert.bind(4, r.volumetric_water_content()).bind(5, r.soil_temperature_k());
+          insert.bind(6, r.bulk_conductivity_s_m()).bind(7, ipt::time::now_ns());
+          fresh += insert.run();
+          last = std::max(last, r.record_id());
+        }
+        const std::int64_t dup = static_cast<std::int64_t>(d.records().size()) - fresh;
+        bump.bind(1, std::string("records_new")).bind(2, fresh).run();
+        bump.bind(1, std::string("records_duplicate")).bind(2, dup).run();
+        tx.commit();  // durable before the ack: the bridge may forget only what is on our disk
+        fresh_total += static_cast<std::uint64_t>(fresh);
+        dup_total += static_cast<std::uint64_t>(dup);
+      }
+      ipt::msg::NodeDataAck ack;
+      ack.node_id(d.node_id());
+      ack.chunk_id(d.chunk_id());
+      ack.last_record_id(last);
+      ack.acker_id(acker);
+      ack_writer.write(ack);
+    }
+    watchdog.kick();
+    const double now = ipt::time::monotonic_s();
+    if (now - last_log_s > 10.0) {
+      last_log_s = now;
+      spdlog::info("archive: readings new={} duplicate={}", fresh_total, dup_total);
+    }
+    if (batch.empty()) ipt::shutdown::wait_for(std::chrono::milliseconds(20));
+  }
+  ipt::service::notify_stopping();
+  spdlog::info("archive: stopped; readings new={} duplicate={}", fresh_total, dup_total);
+  return 0;
+}
+
+}  // namespace ipt::bridge
