@@ -67,7 +67,8 @@ std::string id_param(const std::string& value, const char* what) {
 void send_json(httplib::Response& res, const json& j, int status = 200) {
   res.status = status;
   res.set_header("Cache-Control", "no-store");
-  res.set_content(j.dump(), "application/json");
+  // Ids and parameters echoed in errors may hold any bytes: never let encoding throw.
+  res.set_content(j.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 
 double r4(double v) { return std::round(v * 1e4) / 1e4; }
@@ -250,7 +251,7 @@ void HttpServer::routes() {
     json j{{"error", res.status == 404 ? "no such resource: " + req.path.substr(0, 80)
                                        : std::string("request failed")},
            {"status", res.status}};
-    res.set_content(j.dump(), "application/json");
+    res.set_content(j.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
     return httplib::Server::HandlerResponse::Handled;
   }));
   s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {

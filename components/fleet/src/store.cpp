@@ -315,6 +315,7 @@ void Store::upsert_node(const NodeStatusUpdate& n) {
     }
   }
   const bool log_battery =
+      last_log == 0 ||
       n.source_time_ns - last_log >= static_cast<std::int64_t>(limits_.battery_interval_s * 1e9);
   Stmt s(wdb_,
          "INSERT INTO nodes(node_id, battery_voltage_v, state_of_charge, rectified_voltage_v, "

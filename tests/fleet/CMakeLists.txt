@@ -1,0 +1,31 @@
+# Fleet monitor tests: history and view (unit), simulator determinism, HTTP error handling, and
+# real processes over DDS (restart without loss, headless-Chromium dashboard, short benchmark).
+ipt_gtest(test_fleet_store SOURCES store_test.cpp LIBS ipt_fleet_core LABELS unit)
+ipt_gtest(test_fleet_core SOURCES core_test.cpp LIBS ipt_fleet_core LABELS unit)
+ipt_gtest(test_fleet_sim SOURCES sim_test.cpp LIBS ipt_fleet_core LABELS unit)
+ipt_gtest(test_fleet_http SOURCES http_test.cpp LIBS ipt_fleet_http LABELS component)
+
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  set(_bin ${CMAKE_BINARY_DIR}/bin)
+  set(_profiles ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml)
+  # Domains 100-119 belong to the fleet tests.
+  add_test(NAME fleet_restart_no_loss
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.py
+            --bin ${_bin} --profiles ${_profiles} --domain 101 --workdir ${CMAKE_CURRENT_BINARY_DIR}/restart)
+  set_tests_properties(fleet_restart_no_loss PROPERTIES TIMEOUT 240 LABELS "system")
+  add_test(NAME fleet_browser_dashboard
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py
+            --bin ${_bin} --profiles ${_profiles} --domain 102 --workdir ${CMAKE_CURRENT_BINARY_DIR}/browser)
+  set_tests_properties(fleet_browser_dashboard PROPERTIES TIMEOUT 240 LABELS "system")
+  add_test(NAME fleet_status_cli
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/status_test.py
+            --bin ${_bin} --profiles ${_profiles} --domain 103 --workdir ${CMAKE_CURRENT_BINARY_DIR}/status)
+  set_tests_properties(fleet_status_cli PROPERTIES TIMEOUT 120 LABELS "system")
+endif()
+# The full-size fleet (50 vehicles, 500 nodes) for a short run; docs/fleet.md has a long one.
+add_test(NAME fleet_bench_short
+  COMMAND ${CMAKE_BINARY_DIR}/bin/ipt-fleet-bench --domain 104 --duration-s 30
+          --profiles ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml
+          --config ${CMAKE_CURRENT_SOURCE_DIR}/bench_short.yaml)
+set_tests_properties(fleet_bench_short PROPERTIES TIMEOUT 180 LABELS "bench")

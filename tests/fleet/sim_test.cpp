@@ -1,0 +1,124 @@
+// Fleet simulator in simulated time: same seed => identical records; missions progress through
+// the phases to an outcome; every record is published; failures carry a reason.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <sstream>
+
+#include "ipt/fleet/sim.hpp"
+
+namespace ipt::fleet {
+namespace {
+
+struct Recorder : Sink {
+  std::ostringstream trace;
+  std::map<std::string, std::vector<Phase>> phases;
+  std::size_t records{0};
+  std::size_t clouds{0};
+  std::vector<NodeDataUpdate> data;
+  void publish(const Event& e) override {
+    std::visit(
+        [&](const auto& r) {
+          using T = std::decay_t<decltype(r)>;
+          trace << e.index() << ':' << r.source_time_ns << ';';
+          if constexpr (std::is_same_v<T, MissionUpdate>) {
+            trace << r.mission_id << ',' << r.readings << ',' << r.estimate_x_m << ',' << r.energy_delivered_j << ';';
+            auto& v = phases[r.vehicle_id + "/" + std::to_string(r.mission_id)];
+            if (v.empty() || v.back() != r.phase) v.push_back(r.phase);
+          }
+          if constexpr (std::is_same_v<T, CloudUpdate>) {
+            ++clouds;
+            for (const ParticleF& p : r.particles) trace << p.x_m << ',' << p.weight << ';';
+          }
+          if constexpr (std::is_same_v<T, NodeDataUpdate>) {
+            records += r.records.size();
+            data.push_back(r);
+          }
+        },
+        e);
+  }
+};
+
+SimParams fast() {
+  SimParams p;
+  p.vehicles = 3;
+  p.nodes = 8;
+  p.travel_min_s = 1;
+  p.travel_max_s = 2;
+  p.target_energy_j = 10;
+  p.gantry_speed_m_s = 0.2;
+  p.failure_probability = 0.3;
+  p.particles = 600;
+  p.cloud_particles = 200;
+  return p;
+}
+
+void run(FleetSim& sim, Recorder& r, double seconds, std::function<void(FleetSim&, Recorder&)> each = {}) {
+  const std::int64_t start = 1'700'000'000'000'000'000LL;
+  for (int i = 0; i <= static_cast<int>(seconds / 0.05); ++i) {
+    sim.step(start + static_cast<std::int64_t>(i) * 50'000'000LL, r);
+    if (each) each(sim, r);
+  }
+}
+
+TEST(FleetSim, SameSeedSameRecords) {
+  std::mt19937_64 g1(42), g2(42), g3(43);
+  const std::int64_t start = 1'700'000'000'000'000'000LL;
+  FleetSim a(fast(), g1, start), b(fast(), g2, start), c(fast(), g3, start);
+  Recorder ra, rb, rc;
+  run(a, ra, 60);
+  run(b, rb, 60);
+  run(c, rc, 60);
+  EXPECT_EQ(ra.trace.str(), rb.trace.str());
+  EXPECT_NE(ra.trace.str(), rc.trace.str());
+  EXPECT_GT(ra.trace.str().size(), 1000u);
+}
+
+TEST(FleetSim, MissionsGoThroughThePhasesToAnOutcome) {
+  std::mt19937_64 g(7);
+  FleetSim sim(fast(), g, 1'700'000'000'000'000'000LL);
+  Recorder r;
+  // Acknowledge every chunk at once, like a monitor would.
+  std::size_t acked = 0;
+  run(sim, r, 120, [&](FleetSim& s, Recorder& rec) {
+    for (; acked < rec.data.size(); ++acked) {
+      const auto& d = rec.data[acked];
+      s.on_ack(NodeDataAckOut{d.node_id, d.chunk_id, d.records.back().record_id});
+    }
+  });
+  ASSERT_GE(sim.finished().size(), 6u);
+  int done = 0, failed = 0;
+  for (const MissionTruth& m : sim.finished()) {
+    const auto& ph = r.phases[m.vehicle_id + "/" + std::to_string(m.mission_id)];
+    ASSERT_FALSE(ph.empty());
+    EXPECT_EQ(ph.front(), Phase::kAligning);
+    EXPECT_EQ(ph.back(), m.outcome);
+    if (m.outcome == Phase::kDone) {
+      ++done;
+      EXPECT_EQ(ph, (std::vector<Phase>{Phase::kAligning, Phase::kCharging, Phase::kCollecting, Phase::kDone}));
+      EXPECT_LT(m.error_m, 0.05) << m.vehicle_id << " aligned " << m.error_m << " m off";
+    } else {
+      ++failed;
+    }
+  }
+  EXPECT_GT(done, 0);
+  EXPECT_GT(r.clouds, 0u);
+  EXPECT_EQ(r.records, sim.records_sent());
+  EXPECT_EQ(sim.unacked_chunks(), 0u);
+  std::printf("done %d failed %d records %zu\n", done, failed, r.records);
+}
+
+TEST(FleetSim, UnackedChunksAreResent) {
+  SimParams p = fast();
+  p.ack_timeout_s = 2.0;
+  p.failure_probability = 0.0;
+  std::mt19937_64 g(3);
+  FleetSim sim(p, g, 1'700'000'000'000'000'000LL);
+  Recorder r;
+  run(sim, r, 60);
+  EXPECT_GT(sim.unacked_chunks(), 0u);
+  EXPECT_GT(r.records, sim.records_sent());  // re-sent copies of the same records
+}
+
+}  // namespace
+}  // namespace ipt::fleet
