@@ -12,6 +12,7 @@
 #include "ipt/model/empirical_model.hpp"
 #include "ipt/model/model_factory.hpp"
 #include "ipt/model/model_report.hpp"
+#include "ipt/model/model_tool.hpp"
 #include "ipt/model/numerical_model.hpp"
 #include "ipt/physics/fourier_fit.hpp"
 #include "ipt/physics/sweep.hpp"
@@ -112,9 +113,13 @@ TEST(EmpiricalModel, BehaviourOutsideTheFit) {
     // Outside the planes: the nearest plane.
     EXPECT_EQ(emp.expected(k, 0.1, 0.10), emp.expected(k, 0.1, 0.16));
     EXPECT_EQ(emp.expected(k, 0.1, 0.45), emp.expected(k, 0.1, 0.30));
-    // Between planes: between the neighbours.
+    // On a plane: that plane's curve; between planes: continuous and between the neighbours here
+    // (the signals fall monotonically with h).
     const double a = emp.expected(k, 0.05, 0.16), b = emp.expected(k, 0.05, 0.22), mid = emp.expected(k, 0.05, 0.19);
-    EXPECT_NEAR(mid, 0.5 * (a + b), 1e-12);
+    EXPECT_NEAR(emp.expected(k, 0.05, 0.22 - 1e-9), b, 1e-6 * b);
+    EXPECT_NEAR(emp.expected(k, 0.05, 0.22 + 1e-9), b, 1e-6 * b);
+    EXPECT_LT(mid, a);
+    EXPECT_GT(mid, b);
     // Tabulated vs direct eq. 15.
     for (double r = 0.0; r <= 0.3; r += 0.0173) {
       EXPECT_NEAR(emp.expected(k, r, 0.205), emp.fourier_value(k, r, 0.205), 1e-4 * std::max(1.0, emp.fourier_value(k, 0, 0.205)));
@@ -267,4 +272,18 @@ TEST(Sweeps, GenerationIsReproducibleAndFollowsThePlan) {
   }
   EXPECT_NEAR(a.back().lateral_m, 0.30, 1e-12);
   EXPECT_EQ(a.back().repeat, 2);
+}
+
+TEST(ModelTool, MalformedSweepFileGivesDataErrorNamingLineAndColumn) {
+  const std::string path = temp_path("broken.csv");
+  std::ofstream(path) << "distal_m,lateral_m,input_current_a,rectified_voltage_v,repeat\n0.2,0,0.5,40,0\n0.2,0.001,0.5,4O,0\n";
+  model::FitToolOptions opt;
+  opt.sweeps_path = path;
+  opt.out_path = temp_path("never.yaml");
+  testing::internal::CaptureStderr();
+  const int rc = model::run_fit(opt);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(rc, model::kExitDataErr);
+  EXPECT_NE(err.find(path + ":3: column 4 (rectified_voltage_v): '4O' is not a number"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(opt.out_path));
 }

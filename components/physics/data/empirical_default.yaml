@@ -1,6 +1,6 @@
 # ipt empirical misalignment model: eq. 15 z(r) = a0 + a1 cos(w r + b1) + a2 cos(2 w r + b2)
 # per distal plane; current in A, voltage in V, phases in rad, w in rad/m, rmse = fit residual.
-# Beyond fit_lateral_max_m the value at fit_lateral_max_m is held; between planes, linear in h;
+# Beyond fit_lateral_max_m the value at fit_lateral_max_m is held; between planes, cubic in h;
 # outside the planes, the nearest plane. See components/physics/include/ipt/model/empirical_model.hpp
 format: ipt-empirical-model/1
 fit_lateral_max_m: 0.3

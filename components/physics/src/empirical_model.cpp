@@ -92,14 +92,30 @@ EmpiricalSignalModel::EmpiricalSignalModel(std::vector<EmpiricalPlane> planes, d
 
 template <typename PlaneFn>
 double EmpiricalSignalModel::blend(double lateral_m, double distal_m, PlaneFn fn) const {
-  const std::size_t n = distal_.size();
+  const int n = static_cast<int>(distal_.size());
   if (n == 1 || distal_m <= distal_.front()) return fn(0, lateral_m);
-  if (distal_m >= distal_.back()) return fn(static_cast<int>(n - 1), lateral_m);
+  if (distal_m >= distal_.back()) return fn(n - 1, lateral_m);
   const auto it = std::upper_bound(distal_.begin(), distal_.end(), distal_m);
   const int k = static_cast<int>(it - distal_.begin()) - 1;
-  const double u = (distal_m - distal_[k]) / (distal_[k + 1] - distal_[k]);
-  const double z0 = fn(k, lateral_m);
-  return z0 + u * (fn(k + 1, lateral_m) - z0);
+  const double h0 = distal_[k], h1 = distal_[k + 1], dh = h1 - h0;
+  const double z0 = fn(k, lateral_m), z1 = fn(k + 1, lateral_m);
+  if (n == 2) return z0 + (distal_m - h0) / dh * (z1 - z0);
+  // Cubic Hermite with finite-difference slopes (Catmull-Rom on a non-uniform grid): the metal
+  // effect makes z strongly curved in h near 16 cm, where a straight line between planes is off
+  // by tens of mA. At the end planes the slope is that of the parabola through the last three.
+  auto end_slope = [&](int a, int b, int c) {  // derivative at distal_[a] of the parabola a, b, c
+    const double ha = distal_[a], hb = distal_[b], hc = distal_[c];
+    return fn(a, lateral_m) * (2 * ha - hb - hc) / ((ha - hb) * (ha - hc)) +
+           fn(b, lateral_m) * (ha - hc) / ((hb - ha) * (hb - hc)) +
+           fn(c, lateral_m) * (ha - hb) / ((hc - ha) * (hc - hb));
+  };
+  const double m0 = k > 0 ? (z1 - fn(k - 1, lateral_m)) / (h1 - distal_[k - 1]) : end_slope(0, 1, 2);
+  const double m1 = k + 2 < n ? (fn(k + 2, lateral_m) - z0) / (distal_[k + 2] - h0) : end_slope(n - 1, n - 2, n - 3);
+  const double t = (distal_m - h0) / dh;
+  const double t2 = t * t, t3 = t2 * t;
+  const double z = (2 * t3 - 3 * t2 + 1) * z0 + (t3 - 2 * t2 + t) * dh * m0 + (-2 * t3 + 3 * t2) * z1 +
+                   (t3 - t2) * dh * m1;
+  return z > 0.0 ? z : 0.0;
 }
 
 double EmpiricalSignalModel::expected(SignalKind kind, double lateral_m, double distal_m) const {
@@ -137,7 +153,7 @@ void EmpiricalSignalModel::save_yaml(const std::string& path) const {
   out << YAML::Comment(
       "ipt empirical misalignment model: eq. 15 z(r) = a0 + a1 cos(w r + b1) + a2 cos(2 w r + b2)\n"
       "per distal plane; current in A, voltage in V, phases in rad, w in rad/m, rmse = fit residual.\n"
-      "Beyond fit_lateral_max_m the value at fit_lateral_max_m is held; between planes, linear in h;\n"
+      "Beyond fit_lateral_max_m the value at fit_lateral_max_m is held; between planes, cubic in h;\n"
       "outside the planes, the nearest plane. See components/physics/include/ipt/model/empirical_model.hpp");
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << kFormat;

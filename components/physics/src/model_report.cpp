@@ -257,8 +257,8 @@ void write_measured_vs_predicted_svg(const std::string& path, SignalKind kind,
     }
   }
   vmax = nice_ceiling(vmax);
-  Svg svg(560, 520);
-  svg.text(60, 22, std::string(display_name(kind)) + ": measured vs predicted, " + model_label,
+  Svg svg(600, 520);
+  svg.text(20, 22, std::string(display_name(kind)) + ": measured vs predicted, " + model_label,
            "font-size=\"14\" font-weight=\"bold\"");
   Axes ax{70, 50, 400, 400, 0.0, vmax, 0.0, vmax};
   ax.draw(svg, std::string("predicted (") + display_unit(kind) + ")",

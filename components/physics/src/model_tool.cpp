@@ -1,6 +1,7 @@
 #include "ipt/model/model_tool.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,35 @@ std::string fmt(const char* f, double v) {
   char buf[96];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+
+// RMSE against the noiseless plant at distal separations between the measured planes: what the
+// h interpolation of the empirical model costs (the 3-D filter evaluates any h).
+std::string between_planes(const physics::Plant& plant, const SignalModel& numerical,
+                           const EmpiricalSignalModel& empirical, double lateral_max_m) {
+  std::ostringstream md;
+  md << "### Between the measured planes (empirical model interpolated in h)\n\n"
+     << "RMSE against the noiseless plant on a 2 mm lateral grid, 0 <= r <= " << lateral_max_m
+     << " m, at distal separations that were never swept.\n\n"
+     << "| Distal Separation (cm) | numerical V | numerical mA | empirical V | empirical mA |\n"
+     << "|---:|---:|---:|---:|---:|\n";
+  for (double h : {0.17, 0.19, 0.1975, 0.21, 0.23, 0.25, 0.27, 0.29}) {
+    double nv = 0, ni = 0, ev = 0, ei = 0;
+    int n = 0;
+    for (double r = 0.0; r <= lateral_max_m + 1e-9; r += 0.002, ++n) {
+      const physics::PlantTruth t = plant.truth(physics::RelativePose{r, 0.0, h, 0.0, 0.0});
+      auto sq = [](double x) { return x * x; };
+      nv += sq(numerical.expected(SignalKind::kRectifiedVoltage, r, h) - t.rectified_voltage_v);
+      ni += sq(numerical.expected(SignalKind::kInputCurrent, r, h) - t.input_current_a);
+      ev += sq(empirical.expected(SignalKind::kRectifiedVoltage, r, h) - t.rectified_voltage_v);
+      ei += sq(empirical.expected(SignalKind::kInputCurrent, r, h) - t.input_current_a);
+    }
+    md << "| " << fmt("%.2f", h * 100) << " | " << fmt("%.2f", std::sqrt(nv / n)) << " | "
+       << fmt("%.1f", 1e3 * std::sqrt(ni / n)) << " | " << fmt("%.3f", std::sqrt(ev / n)) << " | "
+       << fmt("%.2f", 1e3 * std::sqrt(ei / n)) << " |\n";
+  }
+  md << "\n";
+  return md.str();
 }
 
 }  // namespace
@@ -128,6 +158,7 @@ int run_report(const physics::PlantParams& plant_params, const ReportToolOptions
       << "| plant inverter efficiency (solved) | - | " << fmt("%.3f", plant.inverter_efficiency()) << " |\n"
       << "| numerical V(r) / V(0) at h = 20 cm, r = 30 / 35 cm | usable to ~30 cm | "
       << fmt("%.3f", v30 / n20.rectified_voltage_v) << " / " << fmt("%.3f", v35 / n20.rectified_voltage_v) << " |\n\n"
+      << between_planes(plant, numerical, *empirical, opt.lateral_max_m)
       << "Plots: `voltage_planes.svg`, `current_planes.svg` (measured vs models per plane, like Fig. 5), "
       << "`voltage_measured_vs_numerical.svg`, `current_measured_vs_numerical.svg` (like Fig. 6a/b), "
       << "`voltage_measured_vs_empirical.svg`, `current_measured_vs_empirical.svg`.\n";
@@ -186,6 +217,7 @@ int run_bench(const physics::PlantParams& plant_params, const BenchToolOptions& 
   auto time_model = [&](const SignalModel& m, SignalKind kind) {
     volatile double sink = 0.0;
     double acc = 0.0;
+    for (std::size_t i = 0; i < kPoints; ++i) acc += m.expected(kind, r[i], h[i]);  // warm the caches
     const auto start = clock::now();
     for (long n = 0; n < opt.evaluations; ++n) {
       const std::size_t i = static_cast<std::size_t>(n) & (kPoints - 1);

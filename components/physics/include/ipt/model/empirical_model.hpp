@@ -9,7 +9,10 @@
 //    I_in ~ the inverter's idle current), which is what the particle filter (r up to ~1.1 m) needs.
 //    A Fourier series continued past its data would oscillate instead.
 //  - results are clipped at 0: neither signal can be negative.
-//  - between planes: linear interpolation in h of the two neighbouring planes' values at r.
+//  - between planes: cubic Hermite interpolation in h of the planes' values at r, slopes from
+//    the neighbouring planes (Catmull-Rom; linear with only two planes), clipped at 0. A straight
+//    line between planes misses the strong curvature near 16 cm (see the report's between-planes
+//    table).
 //  - outside [first plane, last plane]: the nearest plane's curve (no extrapolation);
 //    valid_distal_range() reports that span.
 // For speed, each plane's curve is tabulated at construction on a 0.5 mm grid and interpolated
