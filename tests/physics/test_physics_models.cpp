@@ -22,11 +22,24 @@ using model::SignalKind;
 
 namespace {
 
-std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ipt_physics_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+std::filesystem::path temp_dir() {
+  return std::filesystem::temp_directory_path() / ("ipt_physics_test_" + std::to_string(::getpid()));
 }
+
+std::string temp_path(const std::string& name) {
+  std::filesystem::create_directories(temp_dir());
+  return (temp_dir() / name).string();
+}
+
+// Removes this process's scratch directory when the test program ends.
+class TempDirCleanup : public testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(temp_dir(), ec);
+  }
+};
+const testing::Environment* const kCleanup = testing::AddGlobalTestEnvironment(new TempDirCleanup);
 
 const model::NumericalSignalModel& numerical() {
   static const model::NumericalSignalModel m;

@@ -161,3 +161,25 @@ TEST(Plant, UnreachableCalibrationIsRejected) {
   p.calibration_efficiency = 0.99;  // more than eq. 8 allows
   EXPECT_THROW(Plant{p}, std::invalid_argument);
 }
+
+TEST(Plant, ConfigUnderAComponentPrefix) {
+  ipt::config::Schema component;
+  component.include("sim", plant_schema());
+  const ipt::config::Config cfg = ipt::config::Config::load_string(
+      component, "sim:\n  plant:\n    rectifier:\n      diode_drop_v: 1.0\n  link:\n    load_ohm: 150\n");
+  const PlantParams p = plant_params_from_config(cfg, "sim");
+  EXPECT_EQ(p.diode_drop_v, 1.0);
+  EXPECT_EQ(p.link.load_ohm, 150.0);
+  EXPECT_EQ(p.metal_current_ratio, PlantParams{}.metal_current_ratio);
+}
+
+TEST(Plant, SquareReceiverSeesTheOffsetDirectionOnlySlightly) {
+  // The plant is not exactly rotationally symmetric (square receiver); the r-only models ignore
+  // that. Check it stays a small effect so they remain adequate.
+  const Plant& plant = default_plant();
+  const double r = 0.15;
+  const double along = plant.truth(RelativePose{r, 0.0, 0.2, 0, 0}).rectified_voltage_v;
+  const double diagonal = plant.truth(RelativePose{r / std::sqrt(2.0), r / std::sqrt(2.0), 0.2, 0, 0}).rectified_voltage_v;
+  EXPECT_NEAR(diagonal, along, 0.05 * along) << "along " << along << " diagonal " << diagonal;
+  EXPECT_NE(diagonal, along);
+}

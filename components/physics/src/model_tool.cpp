@@ -230,6 +230,17 @@ int run_bench(const physics::PlantParams& plant_params, const BenchToolOptions& 
   };
   for (SignalKind k : {SignalKind::kInputCurrent, SignalKind::kRectifiedVoltage}) time_model(numerical, k);
   for (SignalKind k : {SignalKind::kInputCurrent, SignalKind::kRectifiedVoltage}) time_model(*empirical, k);
+  // The plant is ground truth, not a per-particle model; its cost matters for simulations.
+  const physics::Plant plant(plant_params);
+  std::uniform_real_distribution<double> uxy(-0.4, 0.4);
+  constexpr int kPlantCalls = 2000;
+  std::vector<physics::RelativePose> poses;
+  for (int i = 0; i < kPlantCalls; ++i) poses.push_back(physics::RelativePose{uxy(rng), uxy(rng), uh(rng), 0.0, 0.0});
+  double acc = 0.0;
+  const auto start = clock::now();
+  for (const physics::RelativePose& p : poses) acc += plant.truth(p).input_current_a;
+  const double us = std::chrono::duration<double, std::micro>(clock::now() - start).count() / kPlantCalls;
+  std::printf("  %-22s %-8s %7.2f us/eval (x, y offsets; %s)\n", "plant truth", "both", us, acc > 0 ? "ok" : "?");
   return 0;
 }
 

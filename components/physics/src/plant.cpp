@@ -64,22 +64,24 @@ config::Schema plant_schema() {
   return s;
 }
 
-PlantParams plant_params_from_config(const config::Config& cfg) {
+PlantParams plant_params_from_config(const config::Config& cfg, const std::string& prefix) {
+  const std::string pre = prefix.empty() ? "" : prefix + ".";
+  auto get = [&](const char* key) { return cfg.get_double(pre + key); };
   PlantParams p;
-  p.link = link_params_from_config(cfg, "link");
-  p.rectifier_gain = cfg.get_double("plant.rectifier.gain");
-  p.diode_drop_v = cfg.get_double("plant.rectifier.diode_drop_v");
-  p.idle_power_w = cfg.get_double("plant.inverter.idle_power_w");
-  p.calibration_efficiency = cfg.get_double("plant.calibration.efficiency");
-  p.calibration_distal_m = cfg.get_double("plant.calibration.distal_m");
-  p.metal_radius_m = cfg.get_double("plant.metal.radius_m");
-  p.metal_axial_m = cfg.get_double("plant.metal.axial_m");
-  p.metal_current_ratio = cfg.get_double("plant.metal.current_ratio");
-  p.metal_eddy_loss_fraction = cfg.get_double("plant.metal.eddy_loss_fraction");
-  p.metal_reference_distal_m = cfg.get_double("plant.metal.reference_distal_m");
-  p.metal_decay_length_m = cfg.get_double("plant.metal.decay_length_m");
-  p.current_noise_a = cfg.get_double("plant.noise.current_sd_a");
-  p.voltage_noise_v = cfg.get_double("plant.noise.voltage_sd_v");
+  p.link = link_params_from_config(cfg, pre + "link");
+  p.rectifier_gain = get("plant.rectifier.gain");
+  p.diode_drop_v = get("plant.rectifier.diode_drop_v");
+  p.idle_power_w = get("plant.inverter.idle_power_w");
+  p.calibration_efficiency = get("plant.calibration.efficiency");
+  p.calibration_distal_m = get("plant.calibration.distal_m");
+  p.metal_radius_m = get("plant.metal.radius_m");
+  p.metal_axial_m = get("plant.metal.axial_m");
+  p.metal_current_ratio = get("plant.metal.current_ratio");
+  p.metal_eddy_loss_fraction = get("plant.metal.eddy_loss_fraction");
+  p.metal_reference_distal_m = get("plant.metal.reference_distal_m");
+  p.metal_decay_length_m = get("plant.metal.decay_length_m");
+  p.current_noise_a = get("plant.noise.current_sd_a");
+  p.voltage_noise_v = get("plant.noise.voltage_sd_v");
   return p;
 }
 

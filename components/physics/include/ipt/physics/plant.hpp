@@ -89,7 +89,9 @@ struct PlantParams {
 // Every plant knob with its default, range, unit and meaning; the link parameters are included
 // under "link.", the plant's own under "plant.". The defaults are the shipped plant.
 config::Schema plant_schema();
-PlantParams plant_params_from_config(const config::Config& cfg);
+// Reads the keys of plant_schema(); `prefix` is where a component schema included it, e.g.
+// schema.include("sim", plant_schema()) -> plant_params_from_config(cfg, "sim").
+PlantParams plant_params_from_config(const config::Config& cfg, const std::string& prefix = "");
 // The shipped defaults (= plant_params_from_config(Config::defaults(plant_schema()))).
 PlantParams default_plant_params();
 // No metal, unit rectifier gain, no diode drop, no idle power, no noise, and a calibration target
