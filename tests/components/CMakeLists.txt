@@ -4,6 +4,9 @@ set(IPT_TEST_DEFS IPT_BIN_DIR="${CMAKE_BINARY_DIR}/bin" IPT_PROFILES="${CMAKE_SO
 # GRBL 1.1 status-line parser and protocol helpers (pure, no I/O).
 ipt_gtest(test_components_grbl_protocol SOURCES grbl_protocol_test.cpp LIBS ipt_actuator LABELS unit)
 
+# The fake GRBL's protocol engine in-process (limit alarm, lockout, realtime bytes, reset).
+ipt_gtest(test_components_grbl_fake SOURCES grbl_fake_test.cpp LIBS ipt_actuator LABELS unit)
+
 # Gantry controller over the sim twin: refusals, duplicates, dwell, failure knobs.
 ipt_gtest(test_components_actuator_controller SOURCES actuator_controller_test.cpp LIBS ipt_actuator LABELS unit)
 
