@@ -9,3 +9,8 @@ endif()
 if(TARGET ipt_bridge_core)
   ipt_gtest(test_field_bridge_core SOURCES bridge_core_test.cpp LIBS ipt_bridge_core LABELS "field")
 endif()
+if(TARGET ipt_idl)
+  ipt_gtest(test_field_qos_latency SOURCES qos_latency_test.cpp LIBS ipt_idl fastrtps fastcdr TIMEOUT 170 LABELS "field;dds")
+  target_compile_definitions(test_field_qos_latency PRIVATE
+    IPT_FIELD_PROFILES_PATH="${CMAKE_SOURCE_DIR}/deploy/qos/field-profiles.xml")
+endif()
