@@ -54,16 +54,15 @@ trap cleanup EXIT
 trap 'exit 130' INT TERM
 
 cfg="$IPT_ROOT/deploy/configs"
-sed -e "s/^\(  receiver_x_m:\).*/\1 $rx/" -e "s/^\(  receiver_y_m:\).*/\1 $ry/" -e "s/^\(  seed:\).*/\1 $seed/" \
-    "$cfg/sensor-sim.yaml" > "$tmp/sensor.yaml"
-sed -e "s/^seed:.*/seed: $seed/" "$cfg/mission.yaml" > "$tmp/mission.yaml"
 speed_up=$(awk '/^ *speed_up:/{print $2; exit}' "$cfg/actuator-sim.yaml"); speed_up=${speed_up:-1}
 speed=$(awk '/^ *speed_m_s:/{print $2; exit}' "$cfg/actuator-sim.yaml"); speed=${speed:-0.03}
 sim_speed=$(awk -v a="$speed" -v b="$speed_up" 'BEGIN{print a*b}')
 
 ipt_log "starting the simulated components (domain $domain, seed $seed, hidden receiver at $rx,$ry m; logs: $tmp/launch.log)"
 "$BIN/ipt-launch" "$IPT_ROOT/deploy/sim-local.yaml" --domain "$domain" \
-    --config-for sensor="$tmp/sensor.yaml" --config-for mission="$tmp/mission.yaml" > "$tmp/launch.log" 2>&1 &
+    --arg sensor=--set --arg sensor=plant.receiver_x_m="$rx" --arg sensor=--set --arg sensor=plant.receiver_y_m="$ry" \
+    --arg sensor=--set --arg sensor=sim.seed="$seed" --arg actuator=--set --arg actuator=sim.seed="$seed" \
+    --arg mission=--set --arg mission=seed="$seed" > "$tmp/launch.log" 2>&1 &
 launcher=$!
 start=$(date +%s.%N)
 set +e

@@ -38,7 +38,7 @@ filter:
   gain_prior_sigma: 0
 planner:
   # Next-pose planner: mls = the paper's rule (one of mls | expected_moves | entropy)
-  kind: "mls"
+  kind: "expected_moves"
   # mls: aligned when the best particle is this close [m] range [0.0005, 0.1] m
   mls_stop_m: 0.005
   # Information planners: posterior mass radius of the stopping rule [m] range [0.0005, 0.05] m

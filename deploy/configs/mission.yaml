@@ -7,9 +7,11 @@ node_id: "node-1"
 # Energy to deliver when the command gives 0 [J] range [0, 1e+07] J
 target_energy_j: 30
 # Default h prior for the estimator (0,0 = the estimator's own) [m] range [0, 0.5] m
-distal_min_m: 0
+# The simulated rig's coil spacing is known (the sensor twin's plant.distal_m): a 2D filter at h.
+# A range (e.g. 0.16 .. 0.30) makes the estimator search h as well (Section 2.2.3).
+distal_min_m: 0.2
 # Upper end of the default h prior [m] range [0, 0.5] m
-distal_max_m: 0
+distal_max_m: 0.2
 # Estimator seed of the first mission; mission k of this process uses seed + k - 1 range [0, 2.14748e+09]
 seed: 1
 # MissionStatus heartbeat (it is also published on every change) [s] range [0.05, 60] s

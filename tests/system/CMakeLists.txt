@@ -3,3 +3,14 @@
 ipt_gtest(test_estimator_node_loop SOURCES test_estimator_node_loop.cpp LIBS ipt_estimator_loop TIMEOUT 120 LABELS "unit;orchestration")
 ipt_gtest(test_mission_machine SOURCES test_mission_machine.cpp LIBS ipt_mission_machine TIMEOUT 60 LABELS "unit;orchestration")
 ipt_gtest(test_launch_manifest SOURCES test_launch_manifest.cpp LIBS ipt_launch TIMEOUT 30 LABELS "unit;orchestration")
+
+# Tier 4: real processes over DDS. Each test has its own domain (60-79), a timeout, and stops
+# everything it started.
+function(ipt_system_test name script domain timeout)
+  add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${domain})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} LABELS "system;orchestration")
+endfunction()
+ipt_system_test(system_mission_sim mission_sim_test.sh 60 150)
+ipt_system_test(system_fault_move_refused fault_move_refused_test.sh 64 90)
+ipt_system_test(system_fault_sensor_silent fault_sensor_silent_test.sh 65 90)
+ipt_system_test(system_fault_actuator_restart fault_actuator_restart_test.sh 66 240)
