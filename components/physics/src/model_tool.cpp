@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "ipt/common/config.hpp"
 #include "ipt/model/empirical_model.hpp"
 #include "ipt/model/model_report.hpp"
 #include "ipt/model/numerical_model.hpp"
@@ -23,6 +24,15 @@ std::string fmt(const char* f, double v) {
   char buf[96];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+
+// A plant whose knobs cannot meet the calibration is an invalid config (exit 78), not a crash.
+physics::Plant make_plant(const physics::PlantParams& params) {
+  try {
+    return physics::Plant(params);
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(e.what());
+  }
 }
 
 // RMSE against the noiseless plant at distal separations between the measured planes: what the
@@ -57,7 +67,7 @@ std::string between_planes(const physics::Plant& plant, const SignalModel& numer
 }  // namespace
 
 int run_sweep(const physics::PlantParams& plant_params, const SweepToolOptions& opt) {
-  const physics::Plant plant(plant_params);
+  const physics::Plant plant = make_plant(plant_params);
   physics::SweepPlan plan;
   plan.distal_m = physics::distal_range(opt.distal_min_m, opt.distal_max_m, opt.distal_step_m);
   plan.lateral_max_m = opt.lateral_max_m;
@@ -119,7 +129,7 @@ int run_report(const physics::PlantParams& plant_params, const ReportToolOptions
   }
   const std::vector<physics::SweepPlane> planes = physics::average_sweeps(samples);
   const NumericalSignalModel numerical(plant_params.link);
-  const physics::Plant plant(plant_params);
+  const physics::Plant plant = make_plant(plant_params);
   const std::vector<PlaneRmse> rows = compute_rmse(planes, numerical, *empirical, opt.lateral_max_m);
 
   std::ostringstream pre;
@@ -231,7 +241,7 @@ int run_bench(const physics::PlantParams& plant_params, const BenchToolOptions& 
   for (SignalKind k : {SignalKind::kInputCurrent, SignalKind::kRectifiedVoltage}) time_model(numerical, k);
   for (SignalKind k : {SignalKind::kInputCurrent, SignalKind::kRectifiedVoltage}) time_model(*empirical, k);
   // The plant is ground truth, not a per-particle model; its cost matters for simulations.
-  const physics::Plant plant(plant_params);
+  const physics::Plant plant = make_plant(plant_params);
   std::uniform_real_distribution<double> uxy(-0.4, 0.4);
   constexpr int kPlantCalls = 2000;
   std::vector<physics::RelativePose> poses;

@@ -10,7 +10,7 @@
 //   eq. 8  eta = k^2 Qp Qs / (1 + sqrt(1 + k^2 Qp Qs))^2          link_efficiency()
 //
 // Calibration note (checked by tests/physics/test_physics_link.cpp): with Table 1 and a one-turn
-// transmitter these equations give 9.8 W into 200 ohm at 20 cm and perfect alignment, matching the
+// transmitter these equations give 9.1 W into 200 ohm at 20 cm and perfect alignment, matching the
 // paper's "10 W" without any fudge factor. They do NOT give the paper's 40 % efficiency: eq. 8 is the
 // coil-to-coil efficiency at optimum load (about 95 % here), and the paper itself notes it omits the
 // inverter's switching losses. This numerical model keeps eq. 8 literally (it is the paper's "pure

@@ -38,6 +38,22 @@
 // Thread-safety: a Plant is immutable after construction; every const method may be called
 // concurrently. One truth() costs about 30-60 us (two flux integrals); it is not meant for
 // per-particle use (that is what the SignalModel tables are for).
+//
+// Usage (simulated sensors, benchmarks):
+//   const ipt::physics::Plant plant(ipt::physics::default_plant_params());   // or from config:
+//   //   plant_params_from_config(cfg, "sim") after schema.include("sim", plant_schema())
+//   std::mt19937_64 rng(seed);                                               // injected, seeded
+//   const ipt::physics::TransmitterPose tx{gantry_x_m, gantry_y_m, 0.0};
+//   const ipt::physics::ReceiverPose rx{hidden_x_m, hidden_y_m, -0.1975};
+//   const ipt::physics::PlantReading s = plant.measure(tx, rx, rng);  // s.input_current_a, s.rectified_voltage_v
+//   const double score = plant.efficiency_ratio(tx, rx);              // achieved / best at that h
+//
+// Default-plant figures (docs/results/models/report.md): 40.8 % end-to-end and 5.9 W at 19.75 cm
+// aligned, I_in 0.36 A there and 30 mA (idle) when uncoupled; at 16 cm the metal drops the
+// efficiency to ~17 %.
+//
+// API stability: the types and functions below are used by the sensor and estimator components;
+// change them only by adding (new knobs get defaults that keep the current behaviour).
 #pragma once
 
 #include <random>
