@@ -19,8 +19,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
 
   ipt::model::SweepToolOptions sweep;
+  sweep.out_path = "sweeps.csv";
   CLI::App* s = app.add_subcommand("sweep", "Generate linear sweeps from the plant (CSV)");
-  s->add_option("--out", sweep.out_path, "Output CSV")->required();
+  s->add_option("--out", sweep.out_path, "Output CSV")->capture_default_str();
   s->add_option("--repeats", sweep.repeats, "Repeats per plane")->check(CLI::Range(1, 1000));
   s->add_option("--seed", sweep.seed, "Seed of the noise generator");
   s->add_option("--distal-min", sweep.distal_min_m, "First plane, m")->check(CLI::Range(0.05, 1.0));
