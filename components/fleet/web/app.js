@@ -128,7 +128,9 @@ function workspaceSvg(d) {
     const ps = cloud.particles.slice().sort((a, b) => a[3] - b[3]);
     const wmax = ps.length ? ps[ps.length - 1][3] || 1 : 1;
     for (const p of ps) {
-      s += `<circle class="particle" cx="${p[0]}" cy="${p[1]}" r="${0.0035 * ws / 0.8}" fill="${ramp(p[3] / wmax)}" fill-opacity="0.8"/>`;
+      // Log scale over three decades: after a reading most weight sits in few particles.
+      const t = p[3] > 0 ? 1 + Math.log10(p[3] / wmax) / 3 : 0;
+      s += `<circle class="particle" cx="${p[0]}" cy="${p[1]}" r="${0.0035 * ws / 0.8}" fill="${ramp(t)}" fill-opacity="0.8"/>`;
     }
   }
   if (d.path && d.path.length) {
@@ -173,7 +175,7 @@ async function missionView(vehicle, id) {
     <div>${workspaceSvg(d)}
       <div class="iters">Particle cloud of iteration: ${iters || '<span class="muted">none yet</span>'}
       ${d.cloud ? `<span class="muted">(showing ${d.cloud.iteration}, ${d.cloud.particle_count} particles)</span>` : ''}</div>
-      <p class="muted">Particles coloured by weight (dark = low, yellow = high). Line: gantry path, dots: readings;
+      <p class="muted">Particles coloured by weight, log scale over three decades (dark = low, yellow = high). Line: gantry path, dots: readings;
       cyan square: gantry at that reading; black triangle and red circle: estimate and its spread.</p></div>
     <dl class="kv">
       <dt>vehicle</dt><dd>${esc(m.vehicle_id)}</dd><dt>node</dt><dd>${esc(m.node_id)}</dd>
@@ -224,11 +226,18 @@ async function refresh() {
   clearTimeout(timer);
   const parts = location.hash.replace(/^#\/?/, '').split('/').map(decodeURIComponent);
   try {
-    if (parts[0] === 'mission' && parts.length >= 3) await missionView(parts[1], parts[2]);
+    if (parts[0] === 'mission' && parts.length >= 3) {
+      // #/mission/<vehicle>/<id>/<iteration> opens one stored iteration (e.g. the first, as in Fig. 4b).
+      if (parts.length >= 4 && selectedIteration === null && /^\d+$/.test(parts[3])) selectedIteration = Number(parts[3]);
+      await missionView(parts[1], parts[2]);
+    }
     else if (parts[0] === 'node' && parts.length >= 2) await nodeView(parts[1]);
     else await fleetView();
     polls += 1;
     document.body.dataset.polls = polls;
+    // The version seen by the first poll of this page load: a later, larger data-version proves
+    // that the page updated itself.
+    if (!document.body.dataset.firstVersion) document.body.dataset.firstVersion = document.body.dataset.version;
     $('#updated').textContent = `updated ${new Date().toLocaleTimeString()}`;
   } catch (err) {
     $('#updated').innerHTML = `<span class="error">${esc(err.message)}</span>`;
