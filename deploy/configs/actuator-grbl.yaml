@@ -24,3 +24,4 @@ grbl:
   # Advanced:
   status_period_s: 0.2        # '?' status poll period (5 Hz); s (default 0.2)
   status_timeout_s: 1.0       # an unanswered '?' older than this is a lost link -> FAULT; s (default 1)
+  reconnect_period_s: 1.0     # port missing or hung up -> FAULT, then re-open it this often; s, 0 = never (default 1)

@@ -235,3 +235,36 @@ TEST(GrblDriver, MissingPortIsAFaultNotACrash) {
   EXPECT_EQ(s.phase, DriverPhase::kFault);
   EXPECT_NE(s.fault_text.find("/nonexistent/tty-ipt"), std::string::npos) << s.fault_text;
 }
+
+TEST(GrblDriver, ReconnectsWhenThePortAppearsAndAfterAControllerRestart) {
+  TempDir dir;
+  GrblParams gp;
+  gp.port = dir / "grbl";
+  gp.reconnect_period_s = 0.2;
+  GrblGantry driver(gp);
+  ControllerParams cp;
+  cp.settle_dwell_s = 0.05;
+  GantryController ctl(driver, cp);
+  ctl.start(ipt::time::monotonic_s());  // the fake is not there yet (launch order)
+  auto run_until = [&](const std::function<bool(const GantryStatus&)>& pred, double timeout_s) {
+    return ipt::test::wait_until([&] {
+      ctl.update(ipt::time::monotonic_s());
+      return pred(ctl.status());
+    }, timeout_s, 5);
+  };
+  EXPECT_EQ(ctl.status().phase, Phase::kFault);
+  EXPECT_NE(ctl.status().fault_text.find("cannot open"), std::string::npos) << ctl.status().fault_text;
+  const std::vector<std::string> argv = {IPT_BIN_DIR "/ipt-fake-grbl", "--link", dir / "grbl", "--set", "time_scale=20"};
+  {
+    Child fake(argv, dir / "fake1.log");
+    ASSERT_TRUE(run_until(settled, 5.0)) << ctl.status().fault_text << "\n" << fake.log();
+    EXPECT_TRUE(ctl.status().fault_text.empty()) << ctl.status().fault_text;
+  }  // the controller "loses power": the pty hangs up
+  ASSERT_TRUE(run_until(faulted, 3.0)) << ctl.status().fault_text;
+  Child fake2(argv, dir / "fake2.log");
+  ASSERT_TRUE(run_until(settled, 5.0)) << ctl.status().fault_text << "\n" << fake2.log();
+  Command c{1, CommandKind::kMoveTo, 0.45, 0.45, 0.03};
+  ctl.handle(c, ipt::time::monotonic_s());
+  ASSERT_TRUE(run_until([](const GantryStatus& s) { return s.command_id == 1 && s.result == Result::kCompleted; }, 10.0))
+      << ctl.status().fault_text;
+}

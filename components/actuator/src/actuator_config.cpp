@@ -40,6 +40,7 @@ config::Schema actuator_schema() {
   s.add_double("grbl.homing_timeout_s", 60.0, 1.0, 600.0, "s", "grbl: $H without ok within this -> FAULT");
   s.add_double("grbl.status_period_s", 0.2, 0.02, 2.0, "s", "grbl: period of the '?' status poll (5 Hz)").advanced();
   s.add_double("grbl.status_timeout_s", 1.0, 0.05, 10.0, "s", "grbl: an unanswered '?' older than this is a lost link -> FAULT").advanced();
+  s.add_double("grbl.reconnect_period_s", 1.0, 0.0, 60.0, "s", "grbl: port missing or hung up -> FAULT, then try to open it again this often (0 = never)").advanced();
   s.add_bool("grbl.verify_settings", true, "grbl: read $$ and require $130/$131 >= workspace and $110/$111 >= max speed");
   return s;
 }
@@ -72,6 +73,7 @@ std::unique_ptr<GantryDriver> make_driver(const config::Config& cfg) {
     g.status_period_s = cfg.get_double("grbl.status_period_s");
     g.status_timeout_s = cfg.get_double("grbl.status_timeout_s");
     g.verify_settings = cfg.get_bool("grbl.verify_settings");
+    g.reconnect_period_s = cfg.get_double("grbl.reconnect_period_s");
     g.workspace_x_m = cfg.get_double("workspace.x_m");
     g.workspace_y_m = cfg.get_double("workspace.y_m");
     g.max_speed_m_s = cfg.get_double("motion.max_speed_m_s");

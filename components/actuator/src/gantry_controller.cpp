@@ -222,7 +222,10 @@ bool GantryController::update(double now_s) {
         }
       } else {
         status_.phase = Phase::kSettled;
-        if (before.phase == Phase::kFault || before.phase == Phase::kUnknown) status_.fault_code = 0;
+        if (before.phase == Phase::kFault || before.phase == Phase::kUnknown) {
+          status_.fault_code = 0;  // recovered (reconnect, unlock): the old fault no longer holds
+          status_.fault_text.clear();
+        }
       }
       break;
     case DriverPhase::kFault:

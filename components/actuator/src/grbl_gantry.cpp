@@ -25,12 +25,22 @@ void GrblGantry::fault(long code, const std::string& text) {
   pending_.clear();
 }
 
+void GrblGantry::lose_port(const std::string& text, double now_s) {
+  fault(0, text);
+  port_.close();
+  port_lost_ = true;
+  reopen_at_s_ = now_s + p_.reconnect_period_s;
+}
+
+bool GrblGantry::write_raw(const std::string& bytes, double now_s) {
+  if (port_.write(bytes)) return true;
+  lose_port("serial write failed: " + port_.error(), now_s);
+  return false;
+}
+
 bool GrblGantry::send_line(const std::string& line, Purpose purpose, double now_s) {
   spdlog::debug("grbl > {}", line);
-  if (!port_.write(line + "\n")) {
-    fault(0, "serial write failed: " + port_.error());
-    return false;
-  }
+  if (!write_raw(line + "\n", now_s)) return false;
   pending_.push_back({line, purpose, now_s});
   return true;
 }
@@ -39,9 +49,11 @@ void GrblGantry::start(double now_s) {
   try {
     port_.open(p_.port, p_.baud);
   } catch (const std::exception& e) {
-    fault(0, e.what());
+    lose_port(e.what(), now_s);
     return;
   }
+  port_lost_ = false;
+  link_ = Link::kClosed;
   spdlog::info("grbl: opened {} at {} baud", p_.port, p_.baud);
   if (p_.reset_on_connect) port_.flush_input();
   begin_bringup(now_s);
@@ -57,10 +69,7 @@ void GrblGantry::begin_bringup(double now_s) {
   st_ = DriverStatus{};
   st_.phase = DriverPhase::kUnknown;
   if (p_.reset_on_connect || link_ == Link::kFault || link_ == Link::kReady) {
-    if (!port_.write(std::string(1, grbl::kSoftReset))) {
-      fault(0, "serial write failed: " + port_.error());
-      return;
-    }
+    if (!write_raw(std::string(1, grbl::kSoftReset), now_s)) return;
   }
   link_ = Link::kAwaitBanner;
   banner_deadline_s_ = now_s + p_.banner_timeout_s;
@@ -146,11 +155,11 @@ DriverReply GrblGantry::home(double now_s) {
   return DriverReply::ok();
 }
 
-void GrblGantry::stop(double /*now_s*/) {
+void GrblGantry::stop(double now_s) {
   if (!port_.is_open() || !motion_active_ || homing_) return;
   // GRBL 1.1: jog cancel stops a jog and flushes the jog queue; for any other motion use feed hold.
   const char c = st_.phase == DriverPhase::kMoving ? grbl::kJogCancel : grbl::kFeedHold;
-  if (!port_.write(std::string(1, c))) fault(0, "serial write failed: " + port_.error());
+  write_raw(std::string(1, c), now_s);
 }
 
 DriverReply GrblGantry::reset(double now_s) {
@@ -271,10 +280,13 @@ void GrblGantry::handle_line(const std::string& line, double now_s) {
 }
 
 DriverStatus GrblGantry::update(double now_s) {
-  if (link_ == Link::kClosed || !port_.is_open()) return st_;
+  if (!port_.is_open()) {
+    if (port_lost_ && p_.reconnect_period_s > 0 && now_s >= reopen_at_s_) start(now_s);
+    return st_;
+  }
+  if (link_ == Link::kClosed) return st_;
   if (!port_.read_available(rx_, 0)) {
-    fault(0, port_.error());
-    port_.close();
+    lose_port(port_.error(), now_s);
     return st_;
   }
   std::size_t pos;
@@ -306,10 +318,7 @@ DriverStatus GrblGantry::update(double now_s) {
     return st_;
   }
   if (!status_outstanding_ && now_s - last_status_query_s_ >= p_.status_period_s) {
-    if (!port_.write(std::string(1, grbl::kStatusQuery))) {
-      fault(0, "serial write failed: " + port_.error());
-      return st_;
-    }
+    if (!write_raw(std::string(1, grbl::kStatusQuery), now_s)) return st_;
     status_outstanding_ = true;
     status_sent_s_ = now_s;
     last_status_query_s_ = now_s;

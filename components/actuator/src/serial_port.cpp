@@ -101,18 +101,22 @@ bool SerialPort::read_available(std::string& out, int timeout_ms) {
     return false;
   }
   if (r == 0) return true;
-  if ((p.revents & (POLLHUP | POLLERR)) && !(p.revents & POLLIN)) {
-    error_ = "serial port " + path_ + " hung up";
-    return false;
-  }
+  const bool hung_up = (p.revents & (POLLHUP | POLLERR)) != 0;
   char buf[512];
+  bool got = false;
   while (true) {
     const ssize_t n = ::read(fd_, buf, sizeof buf);
     if (n > 0) {
       out.append(buf, static_cast<std::size_t>(n));
+      got = true;
       continue;
     }
-    if (n == 0) return true;
+    // Readable but nothing to read is end-of-file: the other end (pty master, USB device) is gone.
+    if (n == 0 || hung_up) {
+      if (got && !hung_up) return true;
+      error_ = "serial port " + path_ + " hung up";
+      return false;
+    }
     if (errno == EAGAIN || errno == EINTR) return true;
     error_ = "read from " + path_ + " failed: " + std::strerror(errno);
     return false;

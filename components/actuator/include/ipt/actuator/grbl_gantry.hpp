@@ -12,6 +12,8 @@
 // error:N on a jog is a rejection: the move fails, the gantry stays usable.
 // stop(): jog cancel (0x85) while jogging, feed hold ('!') otherwise. reset(): soft reset (0x18)
 // and the bring-up again; after a reset in motion GRBL needs `$X` or `$H`, which bring-up sends.
+// A port that cannot be opened or hangs up (USB unplugged, fake restarted) is a FAULT; the driver
+// tries to open it again every reconnect_period_s and then runs the whole bring-up.
 #pragma once
 
 #include <deque>
@@ -40,6 +42,7 @@ struct GrblParams {
   double workspace_y_m{0.8};
   double max_speed_m_s{0.05};       // $110/$111 must be >= this
   double position_tolerance_m{0.0005};
+  double reconnect_period_s{1.0};   // port missing or hung up: try to open it again this often (0 = never)
 };
 
 class GrblGantry final : public GantryDriver {
@@ -67,6 +70,9 @@ class GrblGantry final : public GantryDriver {
   };
 
   void fault(long code, const std::string& text);
+  // The port failed: fault, close it, and schedule a re-open.
+  void lose_port(const std::string& text, double now_s);
+  bool write_raw(const std::string& bytes, double now_s);
   bool send_line(const std::string& line, Purpose purpose, double now_s);
   void begin_bringup(double now_s);
   void handle_line(const std::string& line, double now_s);
@@ -97,6 +103,8 @@ class GrblGantry final : public GantryDriver {
   bool position_trusted_{false};
   double target_x_m_{0.0}, target_y_m_{0.0};
   int bad_status_lines_{0};
+  bool port_lost_{false};
+  double reopen_at_s_{0.0};
 };
 
 }  // namespace ipt::actuator
