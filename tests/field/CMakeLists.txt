@@ -14,3 +14,12 @@ if(TARGET ipt_idl)
   target_compile_definitions(test_field_qos_latency PRIVATE
     IPT_FIELD_PROFILES_PATH="${CMAKE_SOURCE_DIR}/deploy/qos/field-profiles.xml")
 endif()
+
+# Process tests (tier 4). Domains 80-99 belong to the field link tests.
+set(_field_bin ${CMAKE_BINARY_DIR}/bin)
+set(_field_profiles ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml)
+if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
+  add_test(NAME field_link_serial
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_link_serial_test.sh ${_field_bin} ${_field_profiles} 82)
+  set_tests_properties(field_link_serial PROPERTIES TIMEOUT 180 LABELS "field")
+endif()

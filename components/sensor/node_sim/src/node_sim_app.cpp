@@ -148,6 +148,8 @@ config::Schema node_sim_schema() {
   s.add_double("radio.snr_db", -5.0, -30.0, 30.0, "dB", "mean SNR at the gateway");
   s.add_double("radio.bad_state_fade_db", 10.0, 0.0, 40.0, "dB", "RSSI/SNR drop in the BAD channel state").advanced();
   s.add_double("radio.duplicate_probability", 0.0, 0.0, 1.0, "", "a delivered uplink arrives twice (multi-gateway, retries)");
+  s.add_double("radio.corrupt_probability", 0.0, 0.0, 1.0, "",
+               "failure knob: a delivered uplink has a byte flipped (the bridge must reject it by CRC)");
   for (const char* dir : {"uplink", "downlink"}) {
     const std::string p = std::string("radio.") + dir + ".";
     s.add_double(p + "p_good_to_bad", 0.05, 0.0, 1.0, "", std::string(dir) + " Gilbert-Elliott: GOOD->BAD per frame");
@@ -183,6 +185,7 @@ RadioParams radio_params(const config::Config& c) {
   r.snr_db = c.get_double("radio.snr_db");
   r.bad_state_fade_db = c.get_double("radio.bad_state_fade_db");
   r.duplicate_probability = c.get_double("radio.duplicate_probability");
+  r.corrupt_probability = c.get_double("radio.corrupt_probability");
   for (auto [dir, ge] : {std::pair{"uplink", &r.uplink}, std::pair{"downlink", &r.downlink}}) {
     const std::string p = std::string("radio.") + dir + ".";
     ge->p_good_to_bad = c.get_double(p + "p_good_to_bad");

@@ -121,6 +121,9 @@ std::vector<SimNode::Uplink> SimNode::step(double now_s, std::uint32_t unix_s,
       Uplink u{frame, radio_.rssi_dbm - fade + 2.0 * n(rng), radio_.snr_db - fade + 1.0 * n(rng), f_cnt};
       std::uniform_real_distribution<double> uni(0.0, 1.0);
       const bool dup = uni(rng) < radio_.duplicate_probability;
+      if (uni(rng) < radio_.corrupt_probability) {
+        u.bytes[std::uniform_int_distribution<std::size_t>(0, u.bytes.size() - 1)(rng)] ^= 0x5A;
+      }
       if (lost) {
         ++stats_.frames_lost;
       } else {

@@ -31,6 +31,7 @@ struct RadioParams {
   GilbertElliottParams uplink;
   GilbertElliottParams downlink;
   double duplicate_probability{0.0};   // a delivered uplink is delivered twice
+  double corrupt_probability{0.0};     // a delivered uplink has one byte flipped (bad CRC at the bridge)
   double rssi_dbm{-115.0};
   double snr_db{-5.0};
   double bad_state_fade_db{10.0};      // RSSI/SNR drop while the channel is BAD

@@ -1,0 +1,70 @@
+# Shared by the field-link process tests. Source it; set FIELD_WORK first.
+# Every process started with field_start is killed by field_cleanup (trap it on EXIT).
+FIELD_PIDS=()
+field_log() { printf '[%s] %s\n' "$(date +%H:%M:%S)" "$*" >&2; }
+
+# field_start NAME CMD...: runs CMD in the background with output in $FIELD_WORK/NAME.log;
+# the pid is in FIELD_PID_<NAME>.
+field_start() {
+  local name=$1; shift
+  "$@" >>"$FIELD_WORK/$name.log" 2>&1 &
+  local pid=$!
+  FIELD_PIDS+=("$pid")
+  printf -v "FIELD_PID_${name//-/_}" '%s' "$pid"
+}
+
+field_pid() { local v="FIELD_PID_${1//-/_}"; echo "${!v}"; }
+
+# field_stop NAME [SIGNAL]: stops one started process and waits for it (bounded).
+field_stop() {
+  local pid; pid=$(field_pid "$1")
+  [ -n "$pid" ] || return 0
+  kill -"${2:-TERM}" "$pid" 2>/dev/null
+  for _ in $(seq 1 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+  kill -KILL "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  return 0
+}
+
+field_cleanup() {
+  local p
+  for p in "${FIELD_PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  sleep 0.5
+  for p in "${FIELD_PIDS[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  wait 2>/dev/null
+}
+
+# field_wait TIMEOUT_S CMD...: polls CMD every 0.5 s until it succeeds; 1 on timeout.
+field_wait() {
+  local timeout=$1; shift
+  local end=$(( $(date +%s) + timeout ))
+  while [ "$(date +%s)" -lt "$end" ]; do
+    "$@" && return 0
+    sleep 0.5
+  done
+  return 1
+}
+
+# Readings ever created by the node (next_record_id - 1) and still stored on it.
+node_created() { awk '$1=="next_record_id"{print $2-1}' "$1"; }
+node_stored() { grep -c '^R ' "$1" || true; }
+archive_count() { sqlite3 "$1" "SELECT COUNT(*) FROM readings" 2>/dev/null || echo 0; }
+
+# all_delivered NODE_STORE ARCHIVE: the node holds nothing and the archive holds every reading.
+all_delivered() {
+  local created stored got
+  created=$(node_created "$1"); stored=$(node_stored "$1"); got=$(archive_count "$2")
+  [ -n "$created" ] && [ "$stored" -eq 0 ] && [ "$got" -eq "$created" ]
+}
+
+# check_exactly_once NODE_STORE ARCHIVE: prints the figures; 0 when every created reading is in
+# the archive exactly once (ids 1..N, no gap, no extra) and the node deleted them all.
+check_exactly_once() {
+  local created stored got distinct lo hi
+  created=$(node_created "$1"); stored=$(node_stored "$1")
+  read -r got distinct lo hi < <(sqlite3 -separator ' ' "$2" \
+      "SELECT COUNT(*), COUNT(DISTINCT record_id), MIN(record_id), MAX(record_id) FROM readings")
+  field_log "node created $created readings, still stores $stored; archive holds $got ($distinct distinct, ids $lo..$hi)"
+  [ "$stored" -eq 0 ] && [ "$got" -eq "$created" ] && [ "$distinct" -eq "$created" ] &&
+    [ "$lo" -eq 1 ] && [ "$hi" -eq "$created" ]
+}
