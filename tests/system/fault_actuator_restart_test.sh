@@ -10,20 +10,14 @@ start_actuator() {
 sys_launch "$SYS_ROOT/deploy/sim-local.yaml" --exclude actuator \
   --arg sensor=--set --arg sensor=plant.receiver_x_m=0.15 --arg sensor=--set --arg sensor=plant.receiver_y_m=0.7
 start_actuator
-# Kill the actuator once the gantry has been commanded (mission ALIGNING with at least one move).
-(
-  if sys_wait_status 60 "ALIGNING\|moves / readings: [1-9]"; then
-    for _ in $(seq 1 100); do
-      timeout 10 "$SYS_BIN/ipt-missionctl" --domain "$SYS_DOMAIN" --log-level off status 2>/dev/null \
-        | grep -q '"moves":[1-9]' && break
-      sleep 0.2
-    done
-    kill -KILL "$SYS_PID_actuator"; echo "killed actuator" > "$SYS_TMP/killed"
-  fi
-) &
-SYS_PIDS+=($!)
-sys_mission recharge --timeout 90
-sys_check "actuator was killed mid-alignment" [ -f "$SYS_TMP/killed" ]
+sys_mission_bg recharge --timeout 90
+if sys_wait_output 60 'ALIGNING +moves +[1-9]'; then
+  kill -KILL "$SYS_PID_actuator"
+  killed=1
+  sys_log "killed the actuator (pid $SYS_PID_actuator) mid-alignment"
+fi
+sys_mission_wait
+sys_check "actuator was killed mid-alignment" [ "${killed:-0}" = 1 ]
 sys_check "mission FAILED (phase $(json_str phase))" [ "$(json_str phase)" = FAILED ]
 sys_check "error names the silent actuator: '$(json_str error_text)'" contains "$(json_str error_text)" "actuator silent"
 start_actuator

@@ -42,17 +42,38 @@ sys_launch() {
   SYS_LAUNCHER=$!
 }
 
-# Starts one process in the background with a log file named after it.
+# Starts one process in the background with a log file named after it; SYS_PID_<name> is its pid
+# (the process itself, not a wrapper, so a test can kill it).
 sys_start() {
   local name=$1; shift
-  timeout 300 "$@" >> "$SYS_TMP/$name.log" 2>&1 &
+  "$@" >> "$SYS_TMP/$name.log" 2>&1 &
   SYS_PIDS+=($!)
   eval "SYS_PID_$name=$!"
 }
 
 # Runs ipt-missionctl in the foreground; RESULT holds the last RESULT json, SYS_RC its exit code.
 sys_mission() {
-  timeout 200 "$SYS_BIN/ipt-missionctl" --domain "$SYS_DOMAIN" --log-level warn "$@" > "$SYS_TMP/missionctl.out" 2>&1
+  sys_mission_bg "$@"
+  sys_mission_wait
+}
+# The same in two halves, so a test can break something while the mission runs.
+sys_mission_bg() {
+  : > "$SYS_TMP/missionctl.out"
+  timeout 200 "$SYS_BIN/ipt-missionctl" --domain "$SYS_DOMAIN" --log-level warn "$@" > "$SYS_TMP/missionctl.out" 2>&1 &
+  SYS_MISSIONCTL=$!
+}
+# Waits (up to TIMEOUT_S) until the running missionctl printed a line matching the ERE.
+sys_wait_output() {
+  local end=$(( $(date +%s) + $1 ))
+  while [ "$(date +%s)" -lt "$end" ]; do
+    grep -Eq "$2" "$SYS_TMP/missionctl.out" && return 0
+    kill -0 "$SYS_MISSIONCTL" 2>/dev/null || return 1
+    sleep 0.1
+  done
+  return 1
+}
+sys_mission_wait() {
+  wait "$SYS_MISSIONCTL"
   SYS_RC=$?
   cat "$SYS_TMP/missionctl.out" >> "$SYS_TMP/missionctl.log"
   RESULT=$(grep '^RESULT ' "$SYS_TMP/missionctl.out" | tail -n 1 | cut -c8-)
@@ -69,16 +90,6 @@ sys_check() {  # sys_check DESCRIPTION COMMAND...
 num_lt() { awk -v a="$1" -v b="$2" 'BEGIN{exit !(a != "" && a+0 < b+0)}'; }
 num_ge() { awk -v a="$1" -v b="$2" 'BEGIN{exit !(a != "" && a+0 >= b+0)}'; }
 contains() { case "$1" in *"$2"*) return 0 ;; *) return 1 ;; esac; }
-
-# Waits until ipt-missionctl status shows a condition on the live mission (polls MissionStatus).
-sys_wait_status() {  # sys_wait_status TIMEOUT_S GREP_PATTERN
-  local end=$(( $(date +%s) + $1 ))
-  while [ "$(date +%s)" -lt "$end" ]; do
-    if timeout 10 "$SYS_BIN/ipt-missionctl" --domain "$SYS_DOMAIN" --log-level off status 2>/dev/null | grep -q "$2"; then return 0; fi
-    sleep 0.3
-  done
-  return 1
-}
 
 sys_finish() {
   [ $SYS_FAIL -eq 0 ] && sys_log "PASSED" || sys_log "FAILED"
