@@ -23,3 +23,8 @@ if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_link_serial_test.sh ${_field_bin} ${_field_profiles} 82)
   set_tests_properties(field_link_serial PROPERTIES TIMEOUT 180 LABELS "field")
 endif()
+if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
+  add_test(NAME field_link_mqtt
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_link_mqtt_test.sh ${_field_bin} ${_field_profiles} 83)
+  set_tests_properties(field_link_mqtt PROPERTIES TIMEOUT 180 LABELS "field")
+endif()
