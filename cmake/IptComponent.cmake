@@ -17,7 +17,10 @@ function(ipt_gtest name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
+  # gtest_discover_tests flattens a property list, so several labels are joined into one word.
+  string(REPLACE ";" "," _labels "${ARG_LABELS}")
   gtest_discover_tests(${name}
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
+    TEST_PREFIX "${name}."
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${_labels}"
     DISCOVERY_TIMEOUT 30)
 endfunction()
