@@ -26,7 +26,7 @@ ipt_gtest(test_components_hwmon_sensor SOURCES hwmon_sensor_test.cpp LIBS ipt_se
 # Measurement protocol and sim sensor failure knobs.
 ipt_gtest(test_components_sensor_measurement SOURCES sensor_measurement_test.cpp LIBS ipt_sensor LABELS unit)
 
-# ipt-actuator / ipt-sensor / ipt-fake-grbl / ipt-sysfs-feeder as processes over DDS (domains 41-45).
+# ipt-actuator / ipt-sensor / ipt-fake-grbl / ipt-sysfs-feeder as processes over DDS (domains 41-47).
 ipt_gtest(test_components_actuator_sensor_dds SOURCES actuator_sensor_dds_test.cpp LIBS ipt_dds TIMEOUT 90 LABELS dds)
 target_compile_definitions(test_components_actuator_sensor_dds PRIVATE ${IPT_TEST_DEFS})
 add_dependencies(test_components_actuator_sensor_dds ipt-actuator ipt-sensor ipt-fake-grbl ipt-sysfs-feeder)

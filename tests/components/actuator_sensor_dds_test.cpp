@@ -2,7 +2,7 @@
 // driven by this test's own participant: a move completes, an out-of-workspace move is REFUSED,
 // a measurement request is answered with its request_id and a duplicate is harmless; the same
 // with the grbl driver on a pty and the hwmon driver on a fed sysfs tree (config change only).
-// Each test uses its own domain id (41..45).
+// Each test uses its own domain id (41..47).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -273,4 +273,69 @@ TEST(ComponentsDds, HwmonGarbageGivesUnavailableNotACrash) {
   int lines = 0;
   for (std::size_t p = log.find("sensor read failed"); p != std::string::npos; p = log.find("sensor read failed", p + 1)) ++lines;
   EXPECT_LE(lines, 2) << log;
+}
+
+TEST(ComponentsDds, SilentKnobsStopStateHeartbeatAndSamples) {
+  TempDir dir;
+  Bus bus(46);
+  Child actuator(args("ipt-actuator", 46, {"--set", "sim.failure.silent_after_s=6"}), dir / "actuator.log");
+  Child sensor(args("ipt-sensor", 46, {"--set", "sim.silent_after_s=6"}), dir / "sensor.log");
+  auto count_states = [&] { std::lock_guard<std::mutex> l(bus.m); return bus.states.size(); };
+  ASSERT_TRUE(wait_until([&] { return count_states() >= 2; }, 10.0)) << actuator.log();
+  // At rest the actuator still heartbeats (>= 1 Hz) so that silence is detectable.
+  const std::size_t s0 = count_states();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2200));
+  EXPECT_GE(count_states(), s0 + 2) << "no 1 Hz heartbeat at rest";
+  ASSERT_TRUE(wait_until([&] { return bus.samples("sim") > 3; }, 5.0)) << sensor.log();
+  // Wait (bounded) until both went quiet: nothing new for 1.5 s.
+  std::size_t seen = count_states();
+  int seen_samples = bus.samples("sim");
+  auto quiet_since = std::chrono::steady_clock::now();
+  ASSERT_TRUE(wait_until([&] {
+    if (count_states() != seen || bus.samples("sim") != seen_samples) {
+      seen = count_states();
+      seen_samples = bus.samples("sim");
+      quiet_since = std::chrono::steady_clock::now();
+    }
+    return std::chrono::steady_clock::now() - quiet_since > std::chrono::milliseconds(1500);
+  }, 15.0, 50)) << "never went silent";
+  const std::size_t s1 = count_states();
+  const int n1 = bus.samples("sim");
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  EXPECT_EQ(count_states(), s1) << "GantryState still published after silent_after_s";
+  EXPECT_EQ(bus.samples("sim"), n1) << "TransmitterSample still published after silent_after_s";
+  ASSERT_TRUE(wait_until([&] { return bus.requests.matched() > 0; }, 5.0));
+  bus.request(3, 0.3);
+  ASSERT_TRUE(wait_until([&] { return !bus.answers_for(3).empty(); }, 5.0)) << sensor.log();
+  EXPECT_EQ(bus.answers_for(3).front().status(), MEASUREMENT_UNAVAILABLE);
+  EXPECT_NE(bus.answers_for(3).front().error_text().to_string().find("silent"), std::string::npos)
+      << bus.answers_for(3).front().error_text().to_string();
+  EXPECT_TRUE(actuator.running());
+  EXPECT_TRUE(sensor.running());
+}
+
+TEST(ComponentsDds, RestartedActuatorIsSeenAgain) {
+  TempDir dir;
+  Bus bus(47);
+  const auto argv = args("ipt-actuator", 47, {"--set", "sim.speed_up=20", "--set", "motion.settle_dwell_s=0.1"});
+  {
+    Child first(argv, dir / "actuator1.log");
+    ASSERT_TRUE(bus.wait_state([](const GantryState& s) { return s.phase() == GANTRY_SETTLED; }, 15.0)) << first.log();
+    ASSERT_TRUE(wait_until([&] { return bus.commands.matched() > 0; }, 10.0));
+    bus.move(1, 0.5, 0.5);
+    ASSERT_TRUE(bus.wait_state([](const GantryState& s) { return s.command_id() == 1 && s.command_result() == COMMAND_COMPLETED; }, 15.0))
+        << describe(bus.last());
+    EXPECT_EQ(first.stop(), 0) << "actuator did not exit cleanly on SIGTERM";
+  }
+  {
+    std::lock_guard<std::mutex> l(bus.m);
+    bus.state.reset();
+  }
+  Child second(argv, dir / "actuator2.log");
+  // A new process: its state reappears (sequence restarts) and it takes commands again.
+  ASSERT_TRUE(bus.wait_state([](const GantryState& s) { return s.phase() == GANTRY_SETTLED; }, 15.0)) << second.log();
+  ASSERT_TRUE(wait_until([&] { return bus.commands.matched() > 0; }, 10.0));
+  bus.move(2, 0.3, 0.6);
+  ASSERT_TRUE(bus.wait_state([](const GantryState& s) { return s.command_id() == 2 && s.command_result() == COMMAND_COMPLETED; }, 15.0))
+      << describe(bus.last()) << second.log();
 }

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <deque>
 #include <mutex>
@@ -37,11 +38,29 @@ int run_sensor_node(const cli::StandardOptions& options, const config::Config& c
   const double throttle_s = cfg.get_double("log_throttle_s");
 
   std::mutex mutex;
-  std::optional<GantryPose> pose;
+  // The last two GantryStates: while moving, the sim driver's pose is extrapolated to the read time
+  // from their velocity, so stream samples do not lag the 10 Hz state by up to 0.1 s.
+  struct Stamped {
+    double x_m, y_m;
+    std::int64_t t_ns;
+    bool moving;
+  };
+  std::optional<Stamped> last_state, prev_state;
+  constexpr double kMaxExtrapolation_s = 0.3;
   std::deque<std::pair<Request, std::int64_t>> inbox;
-  std::unique_ptr<SensorDriver> driver = make_driver(cfg, [&]() {
+  std::unique_ptr<SensorDriver> driver = make_driver(cfg, [&]() -> std::optional<GantryPose> {
     std::lock_guard<std::mutex> lock(mutex);
-    return pose;
+    if (!last_state) return std::nullopt;
+    GantryPose p{last_state->x_m, last_state->y_m};
+    if (last_state->moving && prev_state && last_state->t_ns > prev_state->t_ns) {
+      const double dt = static_cast<double>(last_state->t_ns - prev_state->t_ns) * 1e-9;
+      const double ahead = std::min(kMaxExtrapolation_s, static_cast<double>(ipt::time::now_ns() - last_state->t_ns) * 1e-9);
+      if (dt < 1.0 && ahead > 0) {
+        p.x_m += (last_state->x_m - prev_state->x_m) / dt * ahead;
+        p.y_m += (last_state->y_m - prev_state->y_m) / dt * ahead;
+      }
+    }
+    return p;
   });
   MeasurementDesk desk(desk_params(cfg));
 
@@ -70,7 +89,9 @@ int run_sensor_node(const cli::StandardOptions& options, const config::Config& c
       [&](const ipt::msg::GantryState& m, const ipt::dds::SampleContext&) {
         if (m.vehicle_id().to_string() != vehicle_id) return;
         std::lock_guard<std::mutex> lock(mutex);
-        pose = GantryPose{m.pose().x_m(), m.pose().y_m()};
+        prev_state = last_state;
+        last_state = Stamped{m.pose().x_m(), m.pose().y_m(), m.meta().source_time_ns(),
+                             m.phase() == ipt::msg::GANTRY_MOVING && m.speed_m_s() > 0};
       });
 
   auto send = [&](const Answer& a) {
