@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# ipt-launch supervision with stand-in children (no DDS): log prefixes, restart on failure up to
+# max_restarts, no restart after exit 78, --until returns that component's code, SIGTERM stops a
+# child that ignores SIGTERM with SIGKILL, and nothing is left running.
+SYS_BIN=$1 SYS_ROOT=$2; source "$(dirname "$0")/lib.sh"
+sys_init launch_supervision "$3"
+cat > "$SYS_TMP/m.yaml" <<'YAML'
+version: 1
+defaults: {stop_timeout_s: 1}
+components:
+  - name: worker
+    executable: /bin/sh
+    args: [-c, "echo out-line; echo err-line >&2; sleep 1.5; exit 7"]
+  - name: crasher
+    executable: /bin/sh
+    args: [-c, "echo crash-run; exit 3"]
+    restart: {policy: on-failure, max_restarts: 2, delay_s: 0.1}
+  - name: badconfig
+    executable: /bin/sh
+    args: [-c, "echo bad-run; exit 78"]
+    restart: {policy: on-failure, max_restarts: 5, delay_s: 0.1}
+  - name: stubborn
+    executable: /bin/sh
+    args: [-c, "trap '' TERM; echo $$ > ${IPT_RUN_DIR}/stubborn.pid; exec sleep 60"]
+YAML
+timeout 30 "$SYS_BIN/ipt-launch" "$SYS_TMP/m.yaml" --until worker > "$SYS_TMP/out.log" 2> "$SYS_TMP/err.log"
+rc=$?
+sys_check "--until returns the component's exit code ($rc)" [ $rc = 7 ]
+sys_check "stdout lines are prefixed" grep -q '^\[worker\] out-line$' "$SYS_TMP/out.log"
+sys_check "stderr lines are prefixed" grep -q '^\[worker\] err-line$' "$SYS_TMP/err.log"
+sys_check "on-failure restarted twice (3 runs)" [ "$(grep -c '^\[crasher\] crash-run$' "$SYS_TMP/out.log")" = 3 ]
+sys_check "exit 78 is not restarted (1 run)" [ "$(grep -c '^\[badconfig\] bad-run$' "$SYS_TMP/out.log")" = 1 ]
+sys_check "a child ignoring SIGTERM was killed" grep -q 'stubborn did not stop.*SIGKILL' "$SYS_TMP/err.log"
+pid=$(cat "$SYS_TMP/stubborn.pid" 2>/dev/null)
+sys_check "nothing left running" bash -c "! kill -0 ${pid:-999999} 2>/dev/null"
+# SIGTERM to the launcher stops everything.
+timeout 30 "$SYS_BIN/ipt-launch" "$SYS_TMP/m.yaml" --only stubborn > "$SYS_TMP/out2.log" 2>&1 &
+lp=$!
+for _ in $(seq 1 50); do [ -s "$SYS_TMP/stubborn.pid" ] && [ "$(cat "$SYS_TMP/stubborn.pid")" != "$pid" ] && break; sleep 0.1; done
+kill -TERM $lp; wait $lp; rc=$?
+pid2=$(cat "$SYS_TMP/stubborn.pid")
+sys_check "SIGTERM: launcher exits 0 ($rc)" [ $rc = 0 ]
+sys_check "SIGTERM: children gone" bash -c "! kill -0 $pid2 2>/dev/null"
+# Invalid manifests are rejected with exit 78 naming the key.
+printf 'components:\n  - {name: a, executable: x, colour: red}\n' > "$SYS_TMP/bad.yaml"
+"$SYS_BIN/ipt-launch" "$SYS_TMP/bad.yaml" > "$SYS_TMP/bad.log" 2>&1; rc=$?
+sys_check "invalid manifest: exit 78 ($rc) naming the key" bash -c "[ $rc = 78 ] && grep -q colour '$SYS_TMP/bad.log'"
+sys_finish
