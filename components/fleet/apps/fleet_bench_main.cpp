@@ -3,6 +3,7 @@
 // (default 50 vehicles, 500 nodes), polls the monitor's JSON API like the dashboard does and, for
 // every new sample that becomes visible, records lag = visible time - source time. Samples the
 // monitor's RSS. Prints the figures and the seed; exit 0 when p95 lag <= target, 2 otherwise.
+#include <fmt/format.h>
 #include <httplib.h>
 #include <signal.h>
 #include <spawn.h>
@@ -96,9 +97,12 @@ int main(int argc, char** argv) {
         const std::string key = "sim." + spec.key;
         if (!c.is_set(key)) continue;
         switch (spec.type) {
-          case ipt::config::ParamType::kDouble: sc.set_from_text(spec.key, std::to_string(c.get_double(key))); break;
+          case ipt::config::ParamType::kDouble: sc.set_from_text(spec.key, fmt::format("{:.17g}", c.get_double(key))); break;
           case ipt::config::ParamType::kInt: sc.set_from_text(spec.key, std::to_string(c.get_int(key))); break;
-          case ipt::config::ParamType::kString: sc.set_from_text(spec.key, c.get_string(key)); break;
+          case ipt::config::ParamType::kString:
+            // An empty string reads back as YAML null: leave the default (also empty).
+            if (!c.get_string(key).empty()) sc.set_from_text(spec.key, c.get_string(key));
+            break;
           default: break;
         }
       }
