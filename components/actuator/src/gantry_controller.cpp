@@ -135,11 +135,12 @@ bool GantryController::update(double now_s) {
   const DriverStatus& d = driver_status_;
 
   if (resetting_) {
-    // A RESET is over once the driver left its bring-up (idle, unknown-after-bring-up, or fault).
-    if (d.phase == DriverPhase::kIdle || d.phase == DriverPhase::kFault) {
+    // A RESET is over once the driver finished its bring-up; UNKNOWN (position lost) still counts
+    // as done: the fault is cleared, HOME is the next step.
+    if (d.phase == DriverPhase::kFault) {
       resetting_ = false;
-      status_.result = d.phase == DriverPhase::kFault ? Result::kFailed : Result::kCompleted;
-    } else if (d.phase == DriverPhase::kUnknown && std::string(driver_.name()) == "sim") {
+      status_.result = Result::kFailed;
+    } else if (!d.starting && d.phase != DriverPhase::kHoming) {
       resetting_ = false;
       status_.result = Result::kCompleted;
     }

@@ -280,6 +280,12 @@ void GrblGantry::handle_line(const std::string& line, double now_s) {
 }
 
 DriverStatus GrblGantry::update(double now_s) {
+  const DriverStatus& s = poll(now_s);
+  st_.starting = link_ == Link::kAwaitBanner || link_ == Link::kAwaitSettings || link_ == Link::kAwaitStartup;
+  return s;
+}
+
+const DriverStatus& GrblGantry::poll(double now_s) {
   if (!port_.is_open()) {
     if (port_lost_ && p_.reconnect_period_s > 0 && now_s >= reopen_at_s_) start(now_s);
     return st_;

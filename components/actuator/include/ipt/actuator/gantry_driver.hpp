@@ -35,6 +35,8 @@ struct DriverStatus {
   std::string last_rejection_text;
   // False when the driver has gone silent on purpose (sim failure knob): the node stops publishing.
   bool responsive{true};
+  // True while the driver is still bringing the hardware up (connect, banner, unlock/home).
+  bool starting{false};
 };
 
 // Immediate answer to a request: accepted (work started) or refused with a reason.

@@ -69,6 +69,7 @@ class GrblGantry final : public GantryDriver {
     double sent_s;
   };
 
+  const DriverStatus& poll(double now_s);
   void fault(long code, const std::string& text);
   // The port failed: fault, close it, and schedule a re-open.
   void lose_port(const std::string& text, double now_s);
