@@ -221,13 +221,14 @@ void MissionMachine::on_estimate(const EstimateObservation& e, double now_s) {
   estimator_seen_s_ = now_s;
   if (!running() || e.mission_id != status_.mission_id) return;
   estimator_ack_ = true;
+  // After convergence the estimator keeps heartbeating its final counts; sweep readings are ours.
+  if (step_ != Step::kWaitAligned) return;
   if (status_.moves != e.moves || status_.readings != e.readings || status_.estimate_spread_m != e.spread_m) changed();
   status_.moves = e.moves;
   status_.readings = e.readings;
   status_.estimate = e.best;
   status_.estimate_h_m = e.best_h_m;
   status_.estimate_spread_m = e.spread_m;
-  if (step_ != Step::kWaitAligned) return;
   if (e.run_state == RunState::kFailed) {
     fail("estimator: " + e.fault_text, now_s);
   } else if (e.run_state == RunState::kCancelled) {
