@@ -164,7 +164,8 @@
   </data_reader>
 
   <!-- field link (NodeData): every sample matters, so KEEP_ALL, but bounded by explicit resource
-       limits (16 nodes x 64 chunks, 256 samples in all): a long outage must not grow memory. When
+       limits (8 nodes x 64 chunks = 512 samples; Fast DDS requires max_samples >= instances x
+       per-instance): a long outage must not grow memory. When
        the limit is hit, write() blocks at most 100 ms and then fails; the bridge keeps the data in
        its SQLite custody store and republishes it later, so nothing is lost and the bridge loop is
        never stalled. Transient local: a fleet reader that reconnects gets what is still queued.
@@ -174,8 +175,8 @@
     <topic>
       <historyQos><kind>KEEP_ALL</kind></historyQos>
       <resourceLimitsQos>
-        <max_samples>256</max_samples>
-        <max_instances>16</max_instances>
+        <max_samples>512</max_samples>
+        <max_instances>8</max_instances>
         <max_samples_per_instance>64</max_samples_per_instance>
         <allocated_samples>32</allocated_samples>
       </resourceLimitsQos>
@@ -197,8 +198,8 @@
     <topic>
       <historyQos><kind>KEEP_ALL</kind></historyQos>
       <resourceLimitsQos>
-        <max_samples>256</max_samples>
-        <max_instances>16</max_instances>
+        <max_samples>512</max_samples>
+        <max_instances>8</max_instances>
         <max_samples_per_instance>64</max_samples_per_instance>
         <allocated_samples>32</allocated_samples>
       </resourceLimitsQos>

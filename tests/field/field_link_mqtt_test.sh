@@ -12,6 +12,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 FIELD_WORK=$(mktemp -d /tmp/ipt-field-mqtt-XXXXXX)
 source "$here/lib.sh"
 trap 'field_cleanup; rm -rf "$FIELD_WORK"' EXIT
+trap 'exit 1' INT TERM
 command -v mosquitto >/dev/null || [ -x /usr/sbin/mosquitto ] || { echo "mosquitto not installed (tests/packages.txt)"; exit 1; }
 mosquitto_bin=$(command -v mosquitto || echo /usr/sbin/mosquitto)
 port=$((18800 + domain))

@@ -10,6 +10,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 FIELD_WORK=$(mktemp -d /tmp/ipt-field-serial-XXXXXX)
 source "$here/lib.sh"
 trap 'field_cleanup; rm -rf "$FIELD_WORK"' EXIT
+trap 'exit 1' INT TERM
 common=(--profiles "$profiles" --domain "$domain" --log-level info)
 
 cat > "$FIELD_WORK/node.yaml" <<YAML

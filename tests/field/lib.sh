@@ -19,6 +19,9 @@ field_pid() { local v="FIELD_PID_${1//-/_}"; echo "${!v}"; }
 field_stop() {
   local pid; pid=$(field_pid "$1")
   [ -n "$pid" ] || return 0
+  # Processes run under timeout(1): TERM is forwarded to the child, KILL is not, so a hard kill
+  # goes to the child (by parent pid) first.
+  [ "${2:-TERM}" = KILL ] && pkill -KILL -P "$pid" 2>/dev/null
   kill -"${2:-TERM}" "$pid" 2>/dev/null
   for _ in $(seq 1 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
   kill -KILL "$pid" 2>/dev/null
@@ -30,7 +33,7 @@ field_cleanup() {
   local p
   for p in "${FIELD_PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
   sleep 0.5
-  for p in "${FIELD_PIDS[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  for p in "${FIELD_PIDS[@]}"; do pkill -KILL -P "$p" 2>/dev/null; kill -KILL "$p" 2>/dev/null; done
   wait 2>/dev/null
 }
 
