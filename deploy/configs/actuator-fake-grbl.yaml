@@ -17,6 +17,7 @@ start_x_mm: 400.0             # position at power-up; mm (default 400)
 start_y_mm: 400.0             # mm (default 400)
 report_wpos: false            # $10=0: report WPos + WCO instead of MPos (default false)
 fs_first: false               # FS before the position field in reports (field order must not matter) (default false)
+jog_start_delay_s: 0.0        # a jog reports Idle this long after its ok before moving (planner latency); s (default 0)
 faults:
   error_on_jog: 0             # the Nth jog is answered error:<error_code>; 0 = never (default 0)
   error_code: 15              # (default 15: jog target exceeds machine travel)

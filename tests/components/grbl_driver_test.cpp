@@ -268,3 +268,17 @@ TEST(GrblDriver, ReconnectsWhenThePortAppearsAndAfterAControllerRestart) {
   ASSERT_TRUE(run_until([](const GantryStatus& s) { return s.command_id == 1 && s.result == Result::kCompleted; }, 10.0))
       << ctl.status().fault_text;
 }
+
+TEST(GrblDriver, IdleReportBeforeTheJogStartsIsNotTheEnd) {
+  // A real GRBL may answer the first '?' after a jog's ok with Idle (the cycle has not started).
+  Rig rig({"jog_start_delay_s=0.15"});
+  ASSERT_TRUE(rig.run_until(settled, 5.0)) << rig.describe();
+  for (int i = 0; i < 3; ++i) {
+    const double y = 0.45 + 0.05 * i;
+    const auto id = rig.command(CommandKind::kMoveTo, 0.4, y);
+    ASSERT_TRUE(rig.run_until([&](const GantryStatus& s) { return s.command_id == id && s.phase == Phase::kSettled; }, 10.0))
+        << rig.describe();
+    EXPECT_EQ(rig.ctl->status().result, Result::kCompleted) << rig.describe();
+    EXPECT_NEAR(rig.ctl->status().y_m, y, 1e-3);
+  }
+}

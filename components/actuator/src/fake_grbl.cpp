@@ -28,6 +28,7 @@ config::Schema fake_grbl_schema() {
   s.add_double("wco_x_mm", d.wco_x_mm, -5000.0, 5000.0, "mm", "Work coordinate offset reported with WPos");
   s.add_double("wco_y_mm", d.wco_y_mm, -5000.0, 5000.0, "mm", "Work coordinate offset reported with WPos");
   s.add_bool("fs_first", d.fs_first, "Put the FS field before the position field in status reports");
+  s.add_double("jog_start_delay_s", d.jog_start_delay_s, 0.0, 5.0, "s", "A jog reports Idle this long (wall time) after its ok before moving, like a real planner");
   s.add_int("faults.error_on_jog", d.error_on_jog, 0, 1000000, "", "Failure knob: the Nth jog is answered error:<error_code> (0 = never)");
   s.add_int("faults.error_code", d.error_code, 1, 99, "", "GRBL error code used by error_on_jog");
   s.add_int("faults.alarm_on_jog", d.alarm_on_jog, 0, 1000000, "", "Failure knob: the Nth jog raises ALARM:<alarm_code> half-way (0 = never)");
@@ -56,6 +57,7 @@ FakeGrblParams fake_grbl_params(const config::Config& c) {
   p.wco_x_mm = c.get_double("wco_x_mm");
   p.wco_y_mm = c.get_double("wco_y_mm");
   p.fs_first = c.get_bool("fs_first");
+  p.jog_start_delay_s = c.get_double("jog_start_delay_s");
   p.error_on_jog = static_cast<int>(c.get_int("faults.error_on_jog"));
   p.error_code = static_cast<int>(c.get_int("faults.error_code"));
   p.alarm_on_jog = static_cast<int>(c.get_int("faults.alarm_on_jog"));
@@ -214,10 +216,11 @@ void FakeGrbl::handle_jog(const std::string& body, double now_s) {
   if (outside && p_.soft_limits) return send("error:15");
   if (moving_) return send("error:8");  // a queue of jogs is not simulated
   const double feed = std::min({f, p_.max_rate_x_mm_min, p_.max_rate_y_mm_min});
-  move_ = LinearMove(x_, y_, tx, ty, feed / 60.0, p_.acceleration_mm_s2, machine_time(now_s));
+  move_ = LinearMove(x_, y_, tx, ty, feed / 60.0, p_.acceleration_mm_s2, machine_time(now_s + p_.jog_start_delay_s));
   moving_ = true;
   feed_mm_min_ = feed;
-  state_ = "Jog";
+  jog_start_s_ = now_s + p_.jog_start_delay_s;
+  state_ = p_.jog_start_delay_s > 0 ? "Idle" : "Jog";
   alarm_this_move_ = jogs_ == p_.alarm_on_jog;
   limit_this_move_ = outside;
   if (jogs_ != p_.drop_ok_on_jog) send("ok");
@@ -245,6 +248,8 @@ void FakeGrbl::tick(double now_s) {
     send("ok");
   }
   if (!moving_) return;
+  if (now_s < jog_start_s_) return;  // planner latency: still Idle
+  state_ = "Jog";
   double nx = 0, ny = 0;
   move_.position(t, nx, ny);
   const double frac = move_.length() > 0 ? move_.distance(t) / move_.length() : 1.0;

@@ -137,6 +137,7 @@ DriverReply GrblGantry::move_to(double x_m, double y_m, double speed_m_s, double
   if (!send_line(line, Purpose::kJog, now_s)) return DriverReply::refused(st_.fault_text);
   motion_active_ = true;
   motion_acked_ = false;
+  idle_reports_ = 0;
   target_x_m_ = x_m;
   target_y_m_ = y_m;
   st_.phase = DriverPhase::kMoving;
@@ -151,6 +152,7 @@ DriverReply GrblGantry::home(double now_s) {
   homing_ = true;
   motion_active_ = true;
   motion_acked_ = false;
+  idle_reports_ = 0;
   st_.phase = DriverPhase::kHoming;
   return DriverReply::ok();
 }
@@ -232,8 +234,17 @@ void GrblGantry::handle_status(const grbl::StatusReport& r, double /*now_s*/) {
   }
   if (!motion_active_) return;
   if (homing_ && r.state == "Home") st_.phase = DriverPhase::kHoming;
-  // The motion is over once a report requested after the `ok` shows Idle.
-  if (motion_acked_ && status_sent_s_ >= motion_ack_s_ && r.state == "Idle") {
+  // The motion is over once a report requested after the `ok` shows Idle: for a jog, Idle at the
+  // target, or Idle twice in a row (a real GRBL may still say Idle for one poll before the jog's
+  // cycle starts; a stop or a stall ends short of the target).
+  if (!(motion_acked_ && status_sent_s_ >= motion_ack_s_)) return;
+  if (r.state != "Idle") {
+    idle_reports_ = 0;
+    return;
+  }
+  ++idle_reports_;
+  const bool at_target = std::hypot(st_.x_m - target_x_m_, st_.y_m - target_y_m_) <= p_.position_tolerance_m;
+  if (homing_ || at_target || idle_reports_ >= 2) {
     motion_active_ = false;
     homing_ = false;
     st_.speed_m_s = 0;

@@ -35,7 +35,8 @@ struct FakeGrblParams {
   bool report_wpos{false};         // $10=0: WPos + WCO instead of MPos
   double wco_x_mm{0.0};
   double wco_y_mm{0.0};
-  bool fs_first{false};            // put FS before the position field (order must not matter)
+  bool fs_first{false};
+  double jog_start_delay_s{0.0};   // wall time a jog stays Idle after its ok (real planner start latency)            // put FS before the position field (order must not matter)
   int error_on_jog{0};             // Nth jog answered error:<error_code> (0 = never)
   int error_code{15};
   int alarm_on_jog{0};             // Nth jog raises ALARM:<alarm_code> half-way (0 = never)
@@ -91,6 +92,7 @@ class FakeGrbl {
   int reports_{0};
   double started_s_{-1.0};
   bool silent_{false};
+  double jog_start_s_{0.0};
 };
 
 }  // namespace ipt::actuator

@@ -101,6 +101,7 @@ class GrblGantry final : public GantryDriver {
   bool motion_acked_{false};
   double motion_ack_s_{0.0};
   bool homing_{false};
+  int idle_reports_{0};
   bool position_trusted_{false};
   double target_x_m_{0.0}, target_y_m_{0.0};
   int bad_status_lines_{0};
