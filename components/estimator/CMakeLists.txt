@@ -9,6 +9,7 @@ add_library(ipt_estimator STATIC
   src/alignment_session.cpp
 )
 target_include_directories(ipt_estimator PUBLIC include)
+target_link_libraries(ipt_estimator PUBLIC Eigen3::Eigen)
 # Only the model seam's header (ipt/model/signal_model.hpp, owned by physics) is needed: the
 # filter never links a concrete model.
 target_include_directories(ipt_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../physics/include)

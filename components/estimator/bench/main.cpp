@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   a->add_option("--seed", align.seed, "Seed of the whole run (printed)");
   a->add_option("--variants", variants, "Comma-separated variant names");
   a->add_flag("--json", json, "Print JSON instead of the table");
+  a->add_option("--trace", align.trace_trial, "Print the decisions of this trial to stderr");
   std::uint64_t update_seed = 1;
   std::vector<std::size_t> sizes = {1875, 100000, 1000000};
   double seconds = 1.0;

@@ -8,6 +8,14 @@
 
 #include "fast_math.hpp"
 
+// x86-64: an AVX2 clone is chosen at load time where the CPU has it (same IEEE operations per
+// element, so the same bits as the baseline clone: no FMA contraction in ISO C++ mode).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define IPT_HOT_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define IPT_HOT_CLONES
+#endif
+
 namespace ipt::estimator {
 
 using model::SignalKind;
@@ -183,8 +191,9 @@ struct KernelParams {
 
 // Expected signal of particles [0, n) at the gantry pose, into e. The table lookups are gathers,
 // so this pass stays scalar on baseline x86-64; the likelihood pass after it vectorises.
+
 template <bool kFixed>
-void lookup_pass(const KernelParams& k, std::size_t n, const float* __restrict x,
+IPT_HOT_CLONES void lookup_pass(const KernelParams& k, std::size_t n, const float* __restrict x,
                  const float* __restrict y, const std::int32_t* __restrict row,
                  const float* __restrict frac, float* __restrict e) {
   const float* __restrict table = k.table;
@@ -208,7 +217,7 @@ void lookup_pass(const KernelParams& k, std::size_t n, const float* __restrict x
 // One reading into loglik (and the gain statistics) of particles [0, n), given their expected
 // signals. No branches, no calls: vectorised by the compiler.
 template <int kLik>
-void likelihood_pass(const KernelParams& k, std::size_t n, const float* __restrict e,
+IPT_HOT_CLONES void likelihood_pass(const KernelParams& k, std::size_t n, const float* __restrict e,
                      float* __restrict loglik, float* __restrict q, float* __restrict p,
                      float* __restrict a, float* __restrict l) {
   for (std::size_t i = 0; i < n; ++i) {
@@ -490,36 +499,56 @@ void ParticleFilter::record(const HistoryEntry& e, ReadingMode mode) {
   }
 }
 
-void ParticleFilter::normalize() {
-  const std::size_t n = size();
-  if (n == 0) return;
-  scratch_.resize(n);
-  float* lw = scratch_.data();
-  const float* ll = loglik_.data();
-  const float* off = off_.data();
-  for (std::size_t i = 0; i < n; ++i) lw[i] = ll[i] + off[i];
-  // Max in 8 lanes with a branch-free select (a plain float max reduction stays scalar).
+namespace {
+
+// lw = loglik + offset; returns max(lw). Eight lanes with a branch-free select (a plain float max
+// reduction stays scalar without -ffinite-math-only).
+IPT_HOT_CLONES float log_weights_and_max(const float* __restrict ll, const float* __restrict off,
+                                         float* __restrict lw, std::size_t n) {
   float lane[8];
   for (float& v : lane) v = -std::numeric_limits<float>::max();
   std::size_t j = 0;
   for (; j + 8 <= n; j += 8) {
-    for (int k = 0; k < 8; ++k) lane[k] = detail::select(lw[j + k] > lane[k], lw[j + k], lane[k]);
+    for (int k = 0; k < 8; ++k) {
+      const float v = ll[j + k] + off[j + k];
+      lw[j + k] = v;
+      lane[k] = detail::select(v > lane[k], v, lane[k]);
+    }
   }
-  for (; j < n; ++j) lane[0] = std::max(lane[0], lw[j]);
+  for (; j < n; ++j) {
+    lw[j] = ll[j] + off[j];
+    lane[0] = std::max(lane[0], lw[j]);
+  }
   float m = lane[0];
   for (int k = 1; k < 8; ++k) m = std::max(m, lane[k]);
-  for (std::size_t i = 0; i < n; ++i) lw[i] = detail::fast_exp(lw[i] - m);
-  // Fixed-order partial sums: vectorisable and the same result on every run.
-  double s[4] = {0.0, 0.0, 0.0, 0.0};
+  return m;
+}
+
+// lw = exp(lw - m) in place; returns the sum in fixed-order partial sums (the same on every run).
+IPT_HOT_CLONES double exp_and_sum(float* __restrict lw, float m, std::size_t n) {
+  double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    for (int k = 0; k < 8; ++k) {
+      const float e = detail::fast_exp(lw[i + k] - m);
+      lw[i + k] = e;
+      s[k] += e;
+    }
+  }
+  double tail = 0.0;
+  for (; i < n; ++i) {
+    lw[i] = detail::fast_exp(lw[i] - m);
+    tail += lw[i];
+  }
+  return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7])) + tail;
+}
+
+// w = lw * inv (double); returns sum w^2.
+IPT_HOT_CLONES double scale_and_square_sum(const float* __restrict lw, double inv,
+                                           double* __restrict w, std::size_t n) {
+  double s2[4] = {0.0, 0.0, 0.0, 0.0};
   std::size_t i = 0;
   for (; i + 4 <= n; i += 4) {
-    for (int k = 0; k < 4; ++k) s[k] += lw[i + k];
-  }
-  for (; i < n; ++i) s[0] += lw[i];
-  const double inv = 1.0 / ((s[0] + s[1]) + (s[2] + s[3]));
-  double s2[4] = {0.0, 0.0, 0.0, 0.0};
-  double* w = w_.data();
-  for (i = 0; i + 4 <= n; i += 4) {
     for (int k = 0; k < 4; ++k) {
       w[i + k] = lw[i + k] * inv;
       s2[k] += w[i + k] * w[i + k];
@@ -529,7 +558,19 @@ void ParticleFilter::normalize() {
     w[i] = lw[i] * inv;
     s2[0] += w[i] * w[i];
   }
-  ess_ = 1.0 / ((s2[0] + s2[1]) + (s2[2] + s2[3]));
+  return (s2[0] + s2[1]) + (s2[2] + s2[3]);
+}
+
+}  // namespace
+
+void ParticleFilter::normalize() {
+  const std::size_t n = size();
+  if (n == 0) return;
+  scratch_.resize(n);
+  float* lw = scratch_.data();
+  const float m = log_weights_and_max(loglik_.data(), off_.data(), lw, n);
+  const double total = exp_and_sum(lw, m, n);
+  ess_ = 1.0 / scale_and_square_sum(lw, 1.0 / total, w_.data(), n);
 }
 
 void ParticleFilter::resample(ResamplingScheme scheme, Rng& rng) {
@@ -646,12 +687,13 @@ void ParticleFilter::jitter(Rng& rng) {
   const double b = std::max(config_.jitter_factor * s.mode_xy, config_.min_move_scale_m);
   const double bh = std::max(config_.jitter_factor * s.mode_h, 0.5 * config_.min_move_scale_m);
   const Workspace& ws = config_.workspace;
+  NormalPairs normal(rng);
   for (std::size_t i = 0; i < size(); ++i) {
-    const double nx = standard_normal(rng), ny = standard_normal(rng);
+    const double nx = normal(), ny = normal();
     x_[i] = static_cast<float>(std::clamp(x_[i] + b * nx, 0.0, ws.size_x_m));
     y_[i] = static_cast<float>(std::clamp(y_[i] + b * ny, 0.0, ws.size_y_m));
     if (config_.distal_mode == DistalMode::kContinuous) {
-      const double nh = standard_normal(rng);
+      const double nh = normal();
       h_[i] = static_cast<float>(
           std::clamp(h_[i] + bh * nh, config_.distal_lo_m, config_.distal_hi_m));
       set_distal_index(i);
@@ -678,6 +720,7 @@ void ParticleFilter::metropolis(Rng& rng) {
   pfrac_.resize(n);
   plog_.resize(n);
   std::vector<unsigned char> valid(n);
+  NormalPairs normal(rng);
   const int sweeps = config_.move_sweeps;
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     // Coarse to fine: the first sweeps hop within a wide posterior, the last ones polish a
@@ -686,8 +729,8 @@ void ParticleFilter::metropolis(Rng& rng) {
     const double scale = hi * std::pow(lo / hi, f);
     const double scale_h = hi_h * std::pow(lo_h / hi_h, f);
     for (std::size_t i = 0; i < n; ++i) {
-      const double nx = standard_normal(rng), ny = standard_normal(rng);
-      const double nh = move_h ? standard_normal(rng) : 0.0;
+      const double nx = normal(), ny = normal();
+      const double nh = move_h ? normal() : 0.0;
       px_[i] = static_cast<float>(x_[i] + scale * nx);
       py_[i] = static_cast<float>(y_[i] + scale * ny);
       ph_[i] = static_cast<float>(h_[i] + scale_h * nh);

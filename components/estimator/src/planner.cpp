@@ -1,12 +1,12 @@
 #include "ipt/estimator/planner.hpp"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
-#include <cstdio>
-#include <cstdlib>
 
 namespace ipt::estimator {
 
@@ -30,9 +30,6 @@ void validate(const PlannerConfig& c) {
   if (!(c.mls_stop_m > 0.0)) reject("mls_stop_m", c.mls_stop_m, "> 0 m");
   if (!(c.stop_radius_m > 0.0)) reject("stop_radius_m", c.stop_radius_m, "> 0 m");
   if (!(c.stop_mass > 0.0 && c.stop_mass <= 1.0)) reject("stop_mass", c.stop_mass, "in (0, 1]");
-  if (!(c.stop_pose_tolerance_m >= 0.0)) {
-    reject("stop_pose_tolerance_m", c.stop_pose_tolerance_m, ">= 0 m");
-  }
   if (c.subsample < 4 || c.subsample > 1024) reject("subsample", c.subsample, "4..1024");
   if (c.grid < 0 || c.grid > 64) reject("grid", c.grid, "0..64");
   if (c.candidate_particles < 0 || c.candidate_particles > 1024) {
@@ -42,6 +39,9 @@ void validate(const PlannerConfig& c) {
   if (!(c.path_cost_per_m >= 0.0)) reject("path_cost_per_m", c.path_cost_per_m, ">= 0");
   if (!(c.path_point_spacing_m > 0.0)) {
     reject("path_point_spacing_m", c.path_point_spacing_m, "> 0 m");
+  }
+  if (!(c.exploit_mass >= 0.0 && c.exploit_mass <= 1.0)) {
+    reject("exploit_mass", c.exploit_mass, "in [0, 1]");
   }
   if (!(c.info_temper > 0.0 && c.info_temper <= 1.0)) {
     reject("info_temper", c.info_temper, "in (0, 1]");
@@ -109,16 +109,27 @@ class InfoPlanner final : public Planner {
   PlanDecision plan(const ParticleFilter& f, const Estimate& est, const Pose2& current,
                     const SensingPlan& sensing, Rng& rng) override {
     PlanDecision d;
+    if (f.mass_within(current, config_.stop_radius_m) >= config_.stop_mass) {
+      d.kind = PlanDecision::Kind::kAligned;
+      d.target = current;
+      d.reason = "converged";
+      return d;
+    }
     if (posterior_concentrated(f, est, config_)) {
-      if (distance_m(est.mode, current) <= config_.stop_pose_tolerance_m) {
-        d.kind = PlanDecision::Kind::kAligned;
-        d.target = current;
-        d.reason = "converged";
-      } else {
+      {
         d.target = f.config().workspace.clamp(est.mode);
         d.reason = "refine";
         d.expected_moves = 1.0;
       }
+      return d;
+    }
+    if (config_.exploit_mass > 0.0 && est.mode_mass >= config_.exploit_mass &&
+        distance_m(est.mode, current) > config_.success_radius_m) {
+      // One mode holds most of the belief: going there is itself informative (its approach
+      // samples), and ends aligned when the mode is right.
+      d.target = f.config().workspace.clamp(est.mode);
+      d.reason = "exploit";
+      d.expected_moves = 1.0 + (1.0 - est.mode_mass);
       return d;
     }
     const Hypotheses hs = subsample(f, config_.subsample, rng);
@@ -127,6 +138,8 @@ class InfoPlanner final : public Planner {
     Pose2 best = est.mode;
     double best_moves = 0.0;
     bandwidth_m_ = kde_bandwidth(hs, est);
+    prior_xy_m_ = 2.0 * est.spread_m / std::sqrt(static_cast<double>(hs.pos.size()));
+    prior_h_m_ = est.spread_h_m;
     for (const Pose2& c : candidates) {
       // A move must move: a reading where the last one was taken adds nothing.
       if (distance_m(c, current) < config_.success_radius_m) continue;
@@ -164,7 +177,23 @@ class InfoPlanner final : public Planner {
                      [&](std::size_t a, std::size_t b) { return hs.weight[a] > hs.weight[b]; });
     const std::size_t take =
         std::min(order.size(), static_cast<std::size_t>(config_.candidate_particles));
-    for (std::size_t k = 0; k < take; ++k) c.push_back(hs.pos[order[k]]);
+    const double r2 = f.config().mode_radius_m * f.config().mode_radius_m;
+    for (std::size_t k = 0; k < take; ++k) {
+      // The particle, and the local mean around it: a move that ends aligned ends at a mode's
+      // centre, not at one of its samples.
+      const Pose2 p = hs.pos[order[k]];
+      c.push_back(p);
+      double sw = 0, sx = 0, sy = 0;
+      for (std::size_t i = 0; i < hs.pos.size(); ++i) {
+        const double dx = hs.pos[i].x_m - p.x_m, dy = hs.pos[i].y_m - p.y_m;
+        if (dx * dx + dy * dy <= r2) {
+          sw += hs.weight[i];
+          sx += hs.weight[i] * hs.pos[i].x_m;
+          sy += hs.weight[i] * hs.pos[i].y_m;
+        }
+      }
+      if (sw > 0) c.push_back({sx / sw, sy / sw});
+    }
     return c;
   }
 
@@ -183,6 +212,53 @@ class InfoPlanner final : public Planner {
       d += hs.weight[i] * std::exp(-(dx * dx + dy * dy) * inv2b2);
     }
     return d;
+  }
+
+  // Chance that a posterior N(centre, sigma2 I) puts stop_mass within `radius` of a pose `offset`
+  // from its centre, as a soft score in [0, 1] (Rayleigh mass within radius - offset).
+  double stop_chance(double offset, double sigma2, double radius) const {
+    const double r = std::max(0.0, radius - offset);
+    const double mass = 1.0 - std::exp(-r * r / (2.0 * std::max(sigma2, 1e-12)));
+    return std::min(1.0, mass / config_.stop_mass);
+  }
+
+  // Largest posterior variance of (x, y) at hypothesis `pos` (particle `index`) after the
+  // planned readings: (prior precision + temper * Fisher information)^-1 over (x, y, h, gain).
+  double predicted_xy_variance(const ParticleFilter& f, std::size_t index, const Pose2& pos,
+                               bool continuous_h, double gain_sigma) const {
+    Eigen::Matrix4d info = Eigen::Matrix4d::Zero();
+    const double h = f.h(index);
+    const SignalTables& t = f.tables();
+    constexpr double kDr = 0.001, kDh = 0.0025;
+    for (const Point& pt : points_) {
+      const SignalTable& tab = t.of(pt.kind);
+      const double dx = pos.x_m - pt.pose.x_m, dy = pos.y_m - pt.pose.y_m;
+      const double r = std::sqrt(dx * dx + dy * dy);
+      const DistalIndex di = tab.locate(h);
+      const double z = tab.lookup(static_cast<float>(r * r), di);
+      const double rp = r + kDr, rm = std::max(0.0, r - kDr);
+      const double fr = (tab.lookup(static_cast<float>(rp * rp), di) -
+                         tab.lookup(static_cast<float>(rm * rm), di)) / (rp - rm);
+      double fh = 0.0;
+      if (continuous_h) {
+        fh = (tab.lookup(static_cast<float>(r * r), tab.locate(h + kDh)) -
+              tab.lookup(static_cast<float>(r * r), tab.locate(h - kDh))) / (2.0 * kDh);
+      }
+      Eigen::Vector4d g(r > 1e-6 ? fr * dx / r : 0.0, r > 1e-6 ? fr * dy / r : 0.0, fh,
+                        gain_sigma > 0.0 ? z : 0.0);
+      info.noalias() += (pt.scale * pt.scale) * (g * g.transpose());
+    }
+    info *= config_.info_temper;
+    const double sxy = std::max(prior_xy_m_, 1e-3);
+    const double sh = continuous_h ? std::max(prior_h_m_, 1e-3) : 1e-6;
+    const double sg = gain_sigma > 0.0 ? gain_sigma : 1e-6;
+    info(0, 0) += 1.0 / (sxy * sxy);
+    info(1, 1) += 1.0 / (sxy * sxy);
+    info(2, 2) += 1.0 / (sh * sh);
+    info(3, 3) += 1.0 / (sg * sg);
+    const Eigen::Matrix4d cov = info.inverse();
+    const double a = cov(0, 0), b = cov(0, 1), c = cov(1, 1);
+    return 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
   }
 
   // Lower is better. `moves_out` gets the expected number of moves (expected_moves kind).
@@ -236,16 +312,16 @@ class InfoPlanner final : public Planner {
     }
     const double half_t = 0.5 * config_.info_temper;
     const double succ2 = config_.success_radius_m * config_.success_radius_m;
-    const double stop2 = config_.stop_radius_m * config_.stop_radius_m;
     double p1 = 0.0, p2 = 0.0, expected_entropy = 0.0;
     post_.resize(m);
+    const bool continuous_h = f.config().distal_mode == DistalMode::kContinuous;
+    const double gain_sigma = f.config().gain_prior_sigma;
     for (std::size_t j = 0; j < m; ++j) {
       double total = 0.0;
       for (std::size_t i = 0; i < m; ++i) {
         post_[i] = hs.weight[i] * std::exp(-half_t * dist_[j * m + i]);
         total += post_[i];
       }
-      const double dxj = hs.pos[j].x_m - to.x_m, dyj = hs.pos[j].y_m - to.y_m;
       if (entropy_) {
         double h = 0.0;
         for (std::size_t i = 0; i < m; ++i) {
@@ -255,43 +331,41 @@ class InfoPlanner final : public Planner {
         expected_entropy += hs.weight[j] * h;
         continue;
       }
-      if (dxj * dxj + dyj * dyj <= succ2) {
-        double near = 0.0;
-        for (std::size_t i = 0; i < m; ++i) {
-          const double dx = hs.pos[i].x_m - to.x_m, dy = hs.pos[i].y_m - to.y_m;
-          if (dx * dx + dy * dy <= stop2) near += post_[i];
-        }
-        if (near >= config_.stop_mass * total) p1 += hs.weight[j];
-      }
-      // Mass the predicted posterior keeps near the truth: 1 when j is told apart from every
-      // other hypothesis, 1/k when k of them predict the same readings.
+      // Confusion: the share of the predicted posterior that stays near the truth j (1 when j
+      // is told apart from every other hypothesis, 1/k when k of them predict the same readings).
       double near_j = 0.0;
       for (std::size_t i = 0; i < m; ++i) {
         const double dx = hs.pos[i].x_m - hs.pos[j].x_m, dy = hs.pos[i].y_m - hs.pos[j].y_m;
         if (dx * dx + dy * dy <= succ2) near_j += post_[i];
       }
-      {
-        // A straight path and its end reading cannot tell j from its mirror image across the
-        // path line (same distance to every point of the line). The subsample rarely holds that
-        // image, so weigh it by the posterior density there: the next move picks the likelier of
-        // the two.
-        double share = 1.0;
-        if (length > 0.0) {
-          const double ux = (to.x_m - from.x_m) / length, uy = (to.y_m - from.y_m) / length;
-          const double rx = hs.pos[j].x_m - from.x_m, ry = hs.pos[j].y_m - from.y_m;
-          const double along = rx * ux + ry * uy;
-          const double off = -rx * uy + ry * ux;  // signed distance from the line
-          if (2.0 * std::abs(off) > config_.success_radius_m) {
-            const Pose2 mirror{from.x_m + along * ux + off * uy, from.y_m + along * uy - off * ux};
-            const double dj = density(hs, hs.pos[j]);
-            const double dm = f.config().workspace.contains(mirror.x_m, mirror.y_m)
-                                  ? density(hs, mirror)
-                                  : 0.0;
-            share = dj + dm > 0.0 ? dj / (dj + dm) : 1.0;
-          }
+      double share = near_j / total;
+      // Mirror: a straight path and its end reading cannot tell j from its mirror image across
+      // the path line (same distance to every point of the line). The subsample rarely holds
+      // that image, so weigh it by the posterior density there.
+      if (length > 0.0) {
+        const double ux = (to.x_m - from.x_m) / length, uy = (to.y_m - from.y_m) / length;
+        const double rx = hs.pos[j].x_m - from.x_m, ry = hs.pos[j].y_m - from.y_m;
+        const double along = rx * ux + ry * uy;
+        const double off = -rx * uy + ry * ux;  // signed distance from the line
+        if (2.0 * std::abs(off) > config_.success_radius_m) {
+          const Pose2 mirror{from.x_m + along * ux + off * uy, from.y_m + along * uy - off * ux};
+          const double dj = density(hs, hs.pos[j]);
+          const double dm =
+              f.config().workspace.contains(mirror.x_m, mirror.y_m) ? density(hs, mirror) : 0.0;
+          share *= dj + dm > 0.0 ? dj / (dj + dm) : 1.0;
         }
-        p2 += hs.weight[j] * share * near_j / total;
       }
+      // Precision: the posterior covariance of (x, y) around j after the move, from the Fisher
+      // information of the predicted readings with h and the gain as nuisances (Laplace).
+      const double sigma2 = predicted_xy_variance(f, hs.index[j], hs.pos[j], continuous_h,
+                                                  gain_sigma);
+      const double dxj = hs.pos[j].x_m - to.x_m, dyj = hs.pos[j].y_m - to.y_m;
+      const double off_c = std::sqrt(dxj * dxj + dyj * dyj);
+      if (off_c <= config_.success_radius_m) {
+        p1 += hs.weight[j] * share * stop_chance(off_c, sigma2, config_.stop_radius_m);
+      }
+      // The next move (to the mode) adds its own approach samples: ask for twice the radius.
+      p2 += hs.weight[j] * share * stop_chance(0.0, sigma2, 2.0 * config_.stop_radius_m);
     }
     if (entropy_) {
       moves_out = 0.0;
@@ -299,7 +373,6 @@ class InfoPlanner final : public Planner {
     }
     const double moves = 1.0 + (1.0 - p1) * (2.0 - p2);
     moves_out = moves;
-    if (getenv("IPT_PLAN_DEBUG")) fprintf(stderr, "cand %.3f %.3f p1 %.3f p2 %.3f m %zu p %zu\n", to.x_m, to.y_m, p1, p2, m, p);
     return moves + config_.path_cost_per_m * length;
   }
 
@@ -314,6 +387,8 @@ class InfoPlanner final : public Planner {
   std::vector<float> feat_, dist_;
   std::vector<double> post_;
   double bandwidth_m_{0.01};
+  double prior_xy_m_{0.01};
+  double prior_h_m_{0.01};
 };
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -66,7 +67,7 @@ ModelInfo build_filter_model(const Scenario& sc, std::uint64_t seed) {
 const std::vector<std::string>& known_variants() {
   static const std::vector<std::string> names = {
       "sis2d_i", "sis2d_v", "sis2d_c", "sir2d_i", "sir2d_v", "sis3d_i", "sis3d_v",
-      "ours", "ours_i", "ours_v", "ours_c", "ours_i_mls", "ours_i_settled", "ours_i_entropy"};
+      "ours", "ours_i", "ours_v", "ours_c", "ours_i_mls", "ours_i_settled", "ours_i_expected"};
   return names;
 }
 
@@ -141,7 +142,7 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
 
   static const std::map<std::string, int> ours = {
       {"ours", 0}, {"ours_i", 1}, {"ours_v", 2}, {"ours_c", 3},
-      {"ours_i_mls", 4}, {"ours_i_settled", 5}, {"ours_i_entropy", 6}};
+      {"ours_i_mls", 4}, {"ours_i_settled", 5}, {"ours_i_expected", 6}};
   const auto it = ours.find(name);
   if (it == ours.end()) {
     std::string all;
@@ -161,7 +162,10 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
   c.filter.distal_mode = DistalMode::kContinuous;
   distal_prior(sc, info, c.filter.distal_lo_m, c.filter.distal_hi_m);
   c.fuse_on_move = it->second != 5;
-  c.planner.kind = it->second == 4 ? "mls" : it->second == 6 ? "entropy" : "expected_moves";
+  c.planner.kind = it->second == 4 ? "mls" : it->second == 6 ? "expected_moves" : "entropy";
+  // Entropy is in nats: 2 per metre keeps paths short without giving up a move's worth of
+  // information (tuned on nominal, seed 1; see docs/results/alignment.md).
+  c.planner.path_cost_per_m = it->second == 6 ? 0.5 : 2.0;
   return c;
 }
 
@@ -231,8 +235,8 @@ struct Runner {
   PeakCache peaks;
   explicit Runner(const Scenario& s) : sc(s), plant(s.plant), peaks(plant) {}
 
-  sim::TrialResult run(const ModelInfo& info, const SessionConfig& config,
-                       AlignmentSession& session, std::uint64_t seed, int trial) {
+  sim::TrialResult run(const SessionConfig& config, AlignmentSession& session, std::uint64_t seed,
+                       int trial, std::vector<sim::TraceStep>* trace = nullptr) {
     const Geometry geo = draw_geometry(sc, seed, trial);
     physics::ReceiverPose rx;
     rx.x_m = geo.receiver.x_m;
@@ -246,10 +250,27 @@ struct Runner {
     setup.receiver_distal_m = geo.distal_m;
     setup.seed = derive_seed(seed, static_cast<std::uint64_t>(trial) * 4 + 1);
     Rng noise(derive_seed(seed, static_cast<std::uint64_t>(trial) * 4 + 2));
-    (void)info;
-    return sim::run_trial(session, config, world, setup, sc.sim, noise);
+    return sim::run_trial(session, config, world, setup, sc.sim, noise, trace);
   }
 };
+
+void print_trace(const std::string& variant, int trial, const Geometry& geo,
+                 const std::vector<sim::TraceStep>& trace, const sim::TrialResult& r) {
+  std::fprintf(stderr, "trace %s trial %d: receiver (%.4f, %.4f) h %.4f, start (%.4f, %.4f), %.3f m away\n",
+               variant.c_str(), trial, geo.receiver.x_m, geo.receiver.y_m, geo.distal_m,
+               geo.start.x_m, geo.start.y_m, r.straight_m);
+  for (const sim::TraceStep& s : trace) {
+    std::fprintf(stderr,
+                 "  at (%.4f, %.4f): mode (%.4f, %.4f) h %.4f mass %.2f spread %.4f ess %.0f -> %s "
+                 "(%.4f, %.4f) E[moves] %.2f\n",
+                 s.pose.x_m, s.pose.y_m, s.estimate.mode.x_m, s.estimate.mode.y_m,
+                 s.estimate.mode_h_m, s.estimate.mode_mass, s.estimate.spread_m,
+                 s.estimate.effective_sample_size, s.decision.reason, s.decision.target.x_m,
+                 s.decision.target.y_m, s.decision.expected_moves);
+  }
+  std::fprintf(stderr, "  -> %s after %d moves, error %.4f m, path %.3f m\n",
+               r.aligned ? "aligned" : "not aligned", r.moves, r.error_m, r.path_m);
+}
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -263,9 +284,10 @@ double percentile(std::vector<double> v, double p) {
 
 sim::TrialResult run_one(const Scenario& scenario, const ModelInfo& info,
                          const SessionConfig& config, AlignmentSession& session,
-                         std::uint64_t seed, int trial) {
+                         std::uint64_t seed, int trial, std::vector<sim::TraceStep>* trace) {
+  (void)info;
   Runner runner(scenario);
-  return runner.run(info, config, session, seed, trial);
+  return runner.run(config, session, seed, trial, trace);
 }
 
 std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt) {
@@ -282,7 +304,10 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
     const auto t0 = std::chrono::steady_clock::now();
     auto last = t0;
     for (int k = 0; k < opt.trials; ++k) {
-      const sim::TrialResult r = runner.run(info, config, session, opt.seed, k);
+      std::vector<sim::TraceStep> trace;
+      const bool tracing = k == opt.trace_trial;
+      const sim::TrialResult r = runner.run(config, session, opt.seed, k, tracing ? &trace : nullptr);
+      if (tracing) print_trace(name, k, draw_geometry(sc, opt.seed, k), trace, r);
       ++st.trials;
       (r.initially_coupled ? st.initially_coupled : st.initially_uncoupled) += 1;
       moves.push_back(r.moves);

@@ -28,7 +28,8 @@ SignalValues settled_reading(const World& world, const Pose2& p, const SimParams
 }  // namespace
 
 TrialResult run_trial(AlignmentSession& session, const SessionConfig& config, const World& world,
-                      const TrialSetup& setup, const SimParams& sim, Rng& noise) {
+                      const TrialSetup& setup, const SimParams& sim, Rng& noise,
+                      std::vector<TraceStep>* trace) {
   TrialResult r;
   session.start(config, setup.seed);
   Pose2 pose = setup.start;
@@ -38,7 +39,9 @@ TrialResult run_trial(AlignmentSession& session, const SessionConfig& config, co
   r.time_s += sim.dwell_s;
   const double sample_dt = 1.0 / sim.sample_rate_hz;
   for (;;) {
+    const Estimate before = trace ? session.estimate() : Estimate{};
     const PlanDecision d = session.next_pose();
+    if (trace) trace->push_back({pose, before, d});
     if (d.kind == PlanDecision::Kind::kAligned) {
       r.aligned = true;
       break;

@@ -11,13 +11,12 @@
 //                   hypothesis would leave behind: P1 = chance that the move ends aligned,
 //                   P2 = chance that the next move will. E[moves] = 1 + (1 - P1)(2 - P2).
 //   entropy         same prediction, minimises the expected posterior entropy instead.
-// The two information planners share the stopping rule and the final refinement:
-//   concentrated    posterior mass within stop_radius_m of the mode >= stop_mass
-//                   (the spread of the belief, not the signal level: the signal is flat at the
-//                   peak and says little about a few millimetres there);
-//   refine          concentrated but the gantry is more than stop_pose_tolerance_m from the mode:
-//                   move to the mode;
-//   aligned         concentrated and the gantry is at the mode.
+// The two information planners share the stopping rule and the final refinement, both about the
+// belief, not the signal level (the signal is flat at the peak and says little about a few
+// millimetres there):
+//   aligned         posterior mass within stop_radius_m of the gantry >= stop_mass;
+//   refine          not aligned, but the mass within stop_radius_m of the mode is: move there;
+//   explore         otherwise, pick the best candidate by the planner's score.
 #pragma once
 
 #include <memory>
@@ -33,9 +32,8 @@ struct PlannerConfig {
   std::string kind{"mls"};  // mls | expected_moves | entropy
   double mls_stop_m{0.01};
 
-  double stop_radius_m{0.004};
+  double stop_radius_m{0.005};
   double stop_mass{0.9};
-  double stop_pose_tolerance_m{0.002};
 
   int subsample{48};             // posterior particles the predictions are made on
   int grid{6};                   // grid x grid candidate poses over the workspace
@@ -44,6 +42,9 @@ struct PlannerConfig {
   double path_cost_per_m{0.5};   // moves per metre of travel: trades moves against path/time
   double path_point_spacing_m{0.015};
   double info_temper{0.25};      // shrinks predicted information: the model is not perfect
+  // Exploit: when the mode (mass within FilterConfig::mode_radius_m) holds at least this much,
+  // go to it instead of scoring candidates. 0 disables.
+  double exploit_mass{0.0};
 };
 
 void validate(const PlannerConfig& config);

@@ -26,6 +26,35 @@ inline double standard_normal(Rng& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
 }
 
+// Standard normals in pairs by Marsaglia's polar method (no trigonometry; about 1.27 uniform
+// pairs per pair of normals). For hot loops such as rejuvenation; the draws depend only on the
+// generator's state, so a seed still fixes the sequence.
+class NormalPairs {
+ public:
+  explicit NormalPairs(Rng& rng) : rng_(rng) {}
+  double operator()() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    double u, v, s;
+    do {
+      u = 2.0 * uniform01(rng_) - 1.0;
+      v = 2.0 * uniform01(rng_) - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double k = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * k;
+    has_spare_ = true;
+    return u * k;
+  }
+
+ private:
+  Rng& rng_;
+  double spare_{0.0};
+  bool has_spare_{false};
+};
+
 // SplitMix64: derives independent seeds (per trial, per purpose) from one user seed.
 inline std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ULL;

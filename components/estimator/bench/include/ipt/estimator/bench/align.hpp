@@ -9,10 +9,10 @@
 //     sis2d_i  sis2d_v  sis2d_c  sir2d_i  sir2d_v  sis3d_i  sis3d_v
 //     (_i current, _v voltage, _c both multiplied; 3D = 5 discrete h planes)
 //   ours: ESS-triggered systematic resampling with Metropolis rejuvenation, marginalised gain,
-//     continuous h, low-discrepancy prior, the expected_moves planner, current sampled on the move:
+//     continuous h, low-discrepancy prior, the entropy planner, current sampled on the move:
 //     ours (the scenario's signal), ours_i, ours_v, ours_c
 //   ablations: ours_i_mls (our filter, the paper's planner), ours_i_settled (no on-move samples),
-//     ours_i_entropy (the entropy planner)
+//     ours_i_expected (the expected_moves planner)
 // Trial k of a run with seed S draws its geometry from derive_seed(S, k), so every variant sees
 // the same receivers and starts, and a result does not depend on the variant list.
 #pragma once
@@ -88,6 +88,7 @@ struct AlignOptions {
   std::vector<std::string> variants{"sis2d_i", "ours_i"};
   // Called now and then with (variant, trials done, trials total); may be empty.
   std::function<void(const std::string&, int, int)> progress;
+  int trace_trial{-1};  // >= 0: print this trial's decisions of every variant to stderr
 };
 
 // A failure: not declared aligned within max_moves (30), or ending more than 3 cm off.
@@ -98,7 +99,7 @@ std::vector<VariantStats> run_align(const Scenario& scenario, const AlignOptions
 // One trial of one variant (what run_align repeats); exposed for the in-the-loop tests.
 sim::TrialResult run_one(const Scenario& scenario, const ModelInfo& info,
                          const SessionConfig& config, AlignmentSession& session,
-                         std::uint64_t seed, int trial);
+                         std::uint64_t seed, int trial, std::vector<sim::TraceStep>* trace = nullptr);
 
 std::string format_table(const Scenario& scenario, std::uint64_t seed,
                          const std::vector<VariantStats>& stats);

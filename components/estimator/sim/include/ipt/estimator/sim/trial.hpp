@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "ipt/estimator/alignment_session.hpp"
 #include "ipt/estimator/random.hpp"
@@ -69,7 +70,16 @@ struct TrialResult {
 
 constexpr double kCouplingRangeM = 0.30;  // the paper's "uncoupled": > 30 cm lateral
 
+// One planner decision, for tracing a trial.
+struct TraceStep {
+  Pose2 pose;           // where the gantry was
+  Estimate estimate;    // the posterior before deciding
+  PlanDecision decision;
+};
+
+// `trace`, when not null, receives every decision.
 TrialResult run_trial(AlignmentSession& session, const SessionConfig& config, const World& world,
-                      const TrialSetup& setup, const SimParams& sim, Rng& noise);
+                      const TrialSetup& setup, const SimParams& sim, Rng& noise,
+                      std::vector<TraceStep>* trace = nullptr);
 
 }  // namespace ipt::estimator::sim

@@ -1,0 +1,214 @@
+// Planners and the AlignmentSession API, against the analytic stand-in model.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "analytic_model.hpp"
+#include "ipt/estimator/alignment_session.hpp"
+#include "ipt/estimator/planner.hpp"
+
+namespace ipt::estimator {
+namespace {
+
+using model::SignalKind;
+using testing::AnalyticModel;
+
+constexpr double kH = 0.2;
+
+double truth_current(const Pose2& gantry, const Pose2& rx) {
+  return AnalyticModel().expected(SignalKind::kInputCurrent, distance_m(gantry, rx), kH);
+}
+
+SessionConfig ours(const std::string& planner) {
+  SessionConfig c;
+  c.filter.distal_m = kH;
+  c.filter.resampling = ResamplingPolicy::kEss;
+  c.filter.move = MoveStep::kMetropolis;
+  c.filter.init = InitLayout::kLowDiscrepancy;
+  c.planner.kind = planner;
+  c.planner.path_cost_per_m = planner == "entropy" ? 2.0 : 0.5;
+  c.fuse_on_move = true;
+  c.current_sigma_a = 0.002;
+  c.on_move_current_sigma_a = 0.004;
+  return c;
+}
+
+// Drives one move in a noiseless analytic world: on-move samples every 3 mm, then a settled
+// reading at the target.
+void travel(AlignmentSession& s, const Pose2& from, const Pose2& to, const Pose2& rx) {
+  const double len = distance_m(from, to);
+  for (double d = 0.003; d < len; d += 0.003) {
+    const Pose2 p{from.x_m + (to.x_m - from.x_m) * d / len, from.y_m + (to.y_m - from.y_m) * d / len};
+    SignalValues v;
+    v.input_current_a = truth_current(p, rx);
+    s.add_reading(p, v, ReadingMode::kOnMove);
+  }
+  SignalValues v;
+  v.input_current_a = truth_current(to, rx);
+  s.add_reading(to, v, ReadingMode::kSettled);
+}
+
+TEST(Planner, MlsGoesToBestParticleAndStopsThere) {
+  auto model = std::make_shared<AnalyticModel>();
+  AlignmentSession s(model);
+  SessionConfig c;
+  c.filter.distal_m = kH;
+  c.planner.kind = "mls";
+  s.start(c, 3);
+  const Pose2 rx{0.5, 0.45}, start{0.4, 0.4};
+  SignalValues v;
+  v.input_current_a = truth_current(start, rx);
+  s.add_reading(start, v, ReadingMode::kSettled);
+  const Estimate e = s.estimate();
+  const PlanDecision d = s.next_pose();
+  ASSERT_EQ(d.kind, PlanDecision::Kind::kMove);
+  EXPECT_NEAR(d.target.x_m, e.best.x_m, 1e-9);
+  EXPECT_NEAR(d.target.y_m, e.best.y_m, 1e-9);
+  EXPECT_EQ(s.moves(), 1);
+}
+
+// The stopping rule is about the belief, not the signal: at the receiver, with a belief that
+// has not yet narrowed down, the planner does not declare alignment.
+TEST(Planner, HighSignalAloneDoesNotStop) {
+  auto model = std::make_shared<AnalyticModel>();
+  AlignmentSession s(model);
+  s.start(ours("entropy"), 5);
+  const Pose2 rx{0.4, 0.4};
+  SignalValues v;
+  v.input_current_a = truth_current(rx, rx);  // the peak signal
+  s.add_reading(rx, v, ReadingMode::kSettled);
+  const PlanDecision d = s.next_pose();
+  EXPECT_EQ(d.kind, PlanDecision::Kind::kMove) << "declared aligned on signal level alone";
+}
+
+class InfoPlanners : public ::testing::TestWithParam<std::string> {};
+
+// From a start 12 cm from the receiver, each information planner gets there and declares
+// alignment (refining at the end), within a few moves and a few millimetres.
+TEST_P(InfoPlanners, ReachAndDeclareAlignment) {
+  auto model = std::make_shared<AnalyticModel>();
+  AlignmentSession s(model);
+  s.start(ours(GetParam()), 11);
+  const Pose2 rx{0.47, 0.36};
+  Pose2 pose{0.37, 0.43};
+  SignalValues v;
+  v.input_current_a = truth_current(pose, rx);
+  s.add_reading(pose, v, ReadingMode::kSettled);
+  bool aligned = false;
+  const char* last_reason = "";
+  for (int k = 0; k < 10 && !aligned; ++k) {
+    const PlanDecision d = s.next_pose();
+    if (d.kind == PlanDecision::Kind::kAligned) {
+      aligned = true;
+      break;
+    }
+    last_reason = d.reason;
+    travel(s, pose, d.target, rx);
+    pose = d.target;
+  }
+  ASSERT_TRUE(aligned) << GetParam() << " did not declare alignment in 10 moves";
+  EXPECT_TRUE(s.converged());
+  EXPECT_LE(s.moves(), 5) << GetParam();
+  EXPECT_LT(distance_m(pose, rx), 0.004) << GetParam() << " ended " << distance_m(pose, rx) << " m off";
+  // The final pose satisfies the stopping rule: most of the belief within the stop radius.
+  EXPECT_GE(s.filter().mass_within(pose, s.config().planner.stop_radius_m),
+            s.config().planner.stop_mass);
+  (void)last_reason;
+}
+
+// Given a belief concentrated a few centimetres away, the planner refines to its mode.
+TEST_P(InfoPlanners, RefinesToConcentratedMode) {
+  auto model = std::make_shared<AnalyticModel>();
+  AlignmentSession s(model);
+  s.start(ours(GetParam()), 2);
+  const Pose2 rx{0.3, 0.5};
+  // Readings on a ring of poses around the receiver pin it down.
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2.0 * M_PI * k / 8.0;
+    const Pose2 p{rx.x_m + 0.12 * std::cos(a), rx.y_m + 0.12 * std::sin(a)};
+    SignalValues v;
+    v.input_current_a = truth_current(p, rx);
+    s.add_reading(p, v, ReadingMode::kSettled);
+  }
+  const Estimate e = s.estimate();
+  ASSERT_LT(distance_m(e.mode, rx), 0.003) << "mode " << e.mode.x_m << ", " << e.mode.y_m;
+  const PlanDecision d = s.next_pose();
+  ASSERT_EQ(d.kind, PlanDecision::Kind::kMove);
+  EXPECT_STREQ(d.reason, "refine");
+  EXPECT_LT(distance_m(d.target, rx), 0.003);
+}
+
+INSTANTIATE_TEST_SUITE_P(Both, InfoPlanners, ::testing::Values("entropy", "expected_moves"));
+
+TEST(Planner, RejectsUnknownKind) {
+  PlannerConfig c;
+  c.kind = "teleport";
+  EXPECT_THROW(make_planner(c), std::invalid_argument);
+}
+
+TEST(AlignmentSession, ApiContract) {
+  auto model = std::make_shared<AnalyticModel>();
+  AlignmentSession s(model);
+  SessionConfig c;
+  c.filter.distal_m = kH;
+  c.planner.kind = "mls";
+  c.max_moves = 2;
+  EXPECT_THROW(s.next_pose(), std::logic_error);
+  s.start(c, 1);
+  EXPECT_THROW(s.next_pose(), std::logic_error);  // no settled reading yet
+  SignalValues moving;
+  moving.input_current_a = 0.3;
+  EXPECT_FALSE(s.add_reading({0.1, 0.1}, moving, ReadingMode::kOnMove)) << "fuse_on_move is off";
+  SignalValues volts;
+  volts.rectified_voltage_v = 20.0;
+  EXPECT_FALSE(s.add_reading({0.1, 0.1}, volts, ReadingMode::kSettled)) << "signal is current";
+  SignalValues amps;
+  amps.input_current_a = 0.2;
+  EXPECT_TRUE(s.add_reading({0.1, 0.1}, amps, ReadingMode::kSettled));
+  EXPECT_EQ(s.readings(), 1);
+  // Never converging (the reading repeats far from anything), it gives up after max_moves.
+  for (int k = 0; k < 4; ++k) {
+    const PlanDecision d = s.next_pose();
+    if (s.gave_up()) break;
+    ASSERT_EQ(d.kind, PlanDecision::Kind::kMove);
+    s.add_reading(d.target, amps, ReadingMode::kSettled);
+  }
+  EXPECT_TRUE(s.gave_up());
+  EXPECT_EQ(s.moves(), 2);
+}
+
+// Pictures never change the run: the cloud has its own generator stream.
+TEST(AlignmentSession, DownsampleCloudDoesNotChangeTheRun) {
+  auto model = std::make_shared<AnalyticModel>();
+  auto run = [&](bool pictures) {
+    AlignmentSession s(model);
+    s.start(ours("entropy"), 77);
+    const Pose2 rx{0.45, 0.5};
+    Pose2 pose{0.3, 0.3};
+    SignalValues v;
+    v.input_current_a = truth_current(pose, rx);
+    s.add_reading(pose, v, ReadingMode::kSettled);
+    std::vector<double> trail;
+    for (int k = 0; k < 3; ++k) {
+      if (pictures) {
+        const auto cloud = s.downsample_cloud(200);
+        double total = 0.0;
+        for (const CloudPoint& p : cloud) total += p.weight;
+        EXPECT_NEAR(total, 1.0, 1e-4);
+        EXPECT_LE(cloud.size(), 200u);
+      }
+      const PlanDecision d = s.next_pose();
+      trail.push_back(d.target.x_m);
+      trail.push_back(d.target.y_m);
+      if (d.kind != PlanDecision::Kind::kMove) break;
+      travel(s, pose, d.target, rx);
+      pose = d.target;
+    }
+    return trail;
+  };
+  EXPECT_EQ(run(false), run(true));
+}
+
+}  // namespace
+}  // namespace ipt::estimator
