@@ -282,3 +282,18 @@ TEST(GrblDriver, IdleReportBeforeTheJogStartsIsNotTheEnd) {
     EXPECT_NEAR(rig.ctl->status().y_m, y, 1e-3);
   }
 }
+
+TEST(GrblDriver, PathFileNamesThePtyDevice) {
+  TempDir dir;
+  Child fake({IPT_BIN_DIR "/ipt-fake-grbl", "--path-file", dir / "port"}, dir / "fake.log");
+  ASSERT_TRUE(ipt::test::wait_until([&] { return std::filesystem::exists(dir / "port"); }, 5.0)) << fake.log();
+  std::string path = ipt::test::read_file(dir / "port");
+  while (!path.empty() && (path.back() == '\n' || path.back() == '\r')) path.pop_back();
+  EXPECT_EQ(path.rfind("/dev/pts/", 0), 0u) << path;
+  GrblParams gp;
+  gp.port = path;
+  GrblGantry driver(gp);
+  driver.start(ipt::time::monotonic_s());
+  ASSERT_TRUE(ipt::test::wait_until([&] { return driver.update(ipt::time::monotonic_s()).phase == DriverPhase::kIdle; }, 5.0))
+      << driver.update(ipt::time::monotonic_s()).fault_text << "\n" << fake.log();
+}
