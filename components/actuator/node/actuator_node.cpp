@@ -66,6 +66,18 @@ const char* phase_name(Phase p) {
   return "?";
 }
 
+const char* result_name(Result r) {
+  switch (r) {
+    case Result::kNone: return "NONE";
+    case Result::kAccepted: return "ACCEPTED";
+    case Result::kCompleted: return "COMPLETED";
+    case Result::kRefused: return "REFUSED";
+    case Result::kFailed: return "FAILED";
+    case Result::kCancelled: return "CANCELLED";
+  }
+  return "?";
+}
+
 }  // namespace
 
 int run_actuator_node(const cli::StandardOptions& options, const config::Config& cfg) {
@@ -131,8 +143,8 @@ int run_actuator_node(const cli::StandardOptions& options, const config::Config&
       const bool dup = controller.is_duplicate(c.id);
       dirty |= controller.handle(c, now);
       if (!dup) {
-        spdlog::info("command {} -> {} result {} {}", c.id, phase_name(controller.status().phase),
-                     static_cast<int>(controller.status().result), controller.status().fault_text);
+        spdlog::info("command {} -> {} {} {}", c.id, phase_name(controller.status().phase),
+                     result_name(controller.status().result), controller.status().fault_text);
       }
     }
     dirty |= controller.update(now);
