@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
 # The fake GRBL raises ALARM:1 (hard limit) half-way through the 2nd jog: the mission ends FAILED
 # naming the gantry fault.
-SYS_TEST_NAME=fault_grbl_alarm SYS_EXPECT="gantry fault" SYS_EXTRA_LAUNCH_ARGS="--arg fake-grbl=--set --arg fake-grbl=faults.alarm_on_jog=2" \
+SYS_TEST_NAME=fault_grbl_alarm SYS_EXPECT="ALARM:1" SYS_EXTRA_LAUNCH_ARGS="--arg fake-grbl=--set --arg fake-grbl=faults.alarm_on_jog=2" \
   exec "$(dirname "$0")/mission_grbl_hwmon_test.sh" "$@"

@@ -186,5 +186,34 @@ TEST_F(MissionTest, NewMissionAfterAFailureStartsAfresh) {
   EXPECT_EQ(out.starts.size(), 2u);
 }
 
+TEST_F(MissionTest, GantryFaultedAtStartGetsTheStartupAllowanceThenFails) {
+  gantry(GantryPhase::kFault, 0, CommandResult::kNone, "cannot open serial port");
+  estimate(RunState::kIdle, 0);
+  command(CommandKind::kRecharge, 3);
+  run(2.0, true, false);
+  gantry(GantryPhase::kFault, 0, CommandResult::kNone, "cannot open serial port");
+  m->on_tick(t);
+  EXPECT_EQ(m->phase(), Phase::kAligning) << "an actuator still connecting is waited for";
+  EXPECT_TRUE(out.starts.empty());
+  for (double end = t + cfg.startup_wait_s; t < end; t += 0.1) {
+    gantry(GantryPhase::kFault, 0, CommandResult::kNone, "cannot open serial port");
+    tx();
+    m->on_tick(t);
+  }
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("gantry in fault at start"), std::string::npos) << m->status().error_text;
+}
+
+TEST_F(MissionTest, GantryRecoveringDuringStartupStartsTheAlignment) {
+  gantry(GantryPhase::kFault, 0, CommandResult::kNone, "cannot open serial port");
+  estimate(RunState::kIdle, 0);
+  command(CommandKind::kRecharge, 4);
+  run(1.0, true, false);
+  gantry(GantryPhase::kSettled);
+  m->on_tick(t);
+  EXPECT_EQ(m->phase(), Phase::kAligning);
+  EXPECT_EQ(out.starts.size(), 1u);
+}
+
 }  // namespace
 }  // namespace ipt::mission

@@ -131,22 +131,25 @@ void MissionMachine::finish(Phase phase, const std::string& result, const std::s
 void MissionMachine::check_peers(double now_s) {
   const bool gantry_ok = gantry_seen_s_ >= 0 && now_s - gantry_seen_s_ <= cfg_.actuator_silent_s;
   const bool estimator_ok = estimator_seen_s_ >= 0 && out_.estimator_reachable();
-  if (gantry_ok && estimator_ok) {
-    if (gantry_->phase == GantryPhase::kFault) {
-      fail("gantry in fault at start" + (gantry_->fault_code ? " (code " + std::to_string(gantry_->fault_code) + ")" : std::string()) +
-               ": " + gantry_->fault_text + " (reset the actuator)",
-           now_s);
-      return;
-    }
+  // A gantry in FAULT at start may be an actuator still (re)connecting to its controller: it gets
+  // the start-up allowance before the mission gives up on it.
+  const bool faulted = gantry_ok && gantry_->phase == GantryPhase::kFault;
+  if (gantry_ok && estimator_ok && !faulted) {
     start_alignment(now_s);
     return;
   }
-  if (now_s - phase_started_s_ > cfg_.startup_wait_s) {
-    std::string missing;
-    if (!gantry_ok) missing = gantry_seen_s_ < 0 ? "actuator never seen (no GantryState)" : "actuator silent (no GantryState)";
-    if (!estimator_ok) missing += std::string(missing.empty() ? "" : "; ") + "estimator not seen (no AlignmentEstimate)";
-    fail(missing + " within " + fmt_s(cfg_.startup_wait_s) + " of the command", now_s);
+  if (now_s - phase_started_s_ <= cfg_.startup_wait_s) return;
+  if (faulted) {
+    fail("gantry in fault at start" +
+             (gantry_->fault_code ? " (code " + std::to_string(gantry_->fault_code) + ")" : std::string()) + ": " +
+             gantry_->fault_text + " (reset the actuator)",
+         now_s);
+    return;
   }
+  std::string missing;
+  if (!gantry_ok) missing = gantry_seen_s_ < 0 ? "actuator never seen (no GantryState)" : "actuator silent (no GantryState)";
+  if (!estimator_ok) missing += std::string(missing.empty() ? "" : "; ") + "estimator not seen (no AlignmentEstimate)";
+  fail(missing + " within " + fmt_s(cfg_.startup_wait_s) + " of the command", now_s);
 }
 
 void MissionMachine::start_alignment(double now_s) {
@@ -191,6 +194,7 @@ void MissionMachine::on_gantry_state(const GantryObservation& g, double now_s) {
     if (running()) changed();
   }
   if (!running()) return;
+  if (step_ == Step::kWaitPeers) return;  // check_peers judges the gantry before the run starts
   if (last_pose_) status_.path_m += std::hypot(g.pose.x_m - last_pose_->x_m, g.pose.y_m - last_pose_->y_m);
   last_pose_ = g.pose;
   if (g.phase == GantryPhase::kFault) {
