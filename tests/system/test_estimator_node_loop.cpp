@@ -192,5 +192,35 @@ TEST_F(LoopTest, ClosedLoopConvergesOnTheHiddenReceiver) {
   EXPECT_GT(out.clouds, 0);
 }
 
+TEST_F(LoopTest, OnMoveSamplesAreStampedWithTheInterpolatedPose) {
+  SessionConfig cfg = small_session();
+  cfg.fuse_on_move = true;
+  loop = std::make_unique<AlignmentLoop>(std::make_shared<BumpModel>(), cfg, proto, out, 1000);
+  const std::int64_t s = 1'000'000'000;
+  loop->on_gantry_state(settled(0.4, 0.4, 0, 1 * s), 0.0);
+  start(0.0);
+  loop->on_answer(ok(out.requests.at(0).id, 0.3), 0.6);
+  ASSERT_EQ(loop->state(), LoopState::kMoving);
+  const auto id = out.commands.at(0).id;
+  // A sample before the move is acknowledged is not used: its pose is not known to be on this path.
+  loop->on_transmitter_sample(0.3, 2 * s, 0.7);
+  GantryObservation g = settled(0.4, 0.4, id, 2 * s);
+  g.phase = GantryPhase::kMoving;
+  g.result = CommandResult::kAccepted;
+  loop->on_gantry_state(g, 0.8);
+  loop->on_transmitter_sample(0.31, 2 * s + s / 10, 0.85);  // between two states: fused
+  g.pose = {0.41, 0.40};
+  g.source_time_ns = 2 * s + s / 5;
+  loop->on_gantry_state(g, 0.9);
+  EXPECT_EQ(loop->session().on_move_samples(), 1);
+  loop->on_transmitter_sample(0.31, 2 * s + 3 * s / 10, 0.95);  // newer than every state: waits
+  EXPECT_EQ(loop->session().on_move_samples(), 1);
+  g.pose = {0.42, 0.40};
+  g.source_time_ns = 5 * s;  // a 2.8 s gap between states cannot stamp a sample
+  loop->on_gantry_state(g, 1.0);
+  EXPECT_EQ(loop->session().on_move_samples(), 1);
+  EXPECT_EQ(loop->session().readings(), 1) << "on-move samples are not settled readings";
+}
+
 }  // namespace
 }  // namespace ipt::estimator::node

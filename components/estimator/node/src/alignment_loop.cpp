@@ -141,6 +141,7 @@ void AlignmentLoop::on_gantry_state(const GantryObservation& s, double now_s) {
         command_acked_ = true;
         command_deadline_s_ = now_s + protocol_.move_timeout_s;
       }
+      fuse_on_move_samples();  // a newer pose may now bracket buffered stream samples
       const std::string what = command_kind_ == GantryCommandKind::kHome ? "home" : "move";
       if (s.result == CommandResult::kRefused) {
         fail(what + " to (" + std::to_string(command_target_.x_m) + ", " + std::to_string(command_target_.y_m) +
@@ -225,8 +226,9 @@ void AlignmentLoop::fuse_measurement(double now_s) {
   if (d.kind == PlanDecision::Kind::kAligned || session_.converged()) {
     state_ = LoopState::kConverged;
     const Estimate e = session_.estimate();
-    spdlog::info("alignment {} converged after {} moves, {} readings: best ({:.4f}, {:.4f}) h {:.4f} spread {:.4f} m",
-                 mission_id_, session_.moves(), session_.readings(), e.best.x_m, e.best.y_m, e.best_h_m, e.spread_m);
+    spdlog::info("alignment {} converged after {} moves, {} readings (+{} on the move): best ({:.4f}, {:.4f}) h {:.4f} spread {:.4f} m",
+                 mission_id_, session_.moves(), session_.readings(), session_.on_move_samples(), e.best.x_m, e.best.y_m,
+                 e.best_h_m, e.spread_m);
     publish(now_s);
     return;
   }
