@@ -215,5 +215,62 @@ TEST_F(MissionTest, GantryRecoveringDuringStartupStartsTheAlignment) {
   EXPECT_EQ(out.starts.size(), 1u);
 }
 
+TEST_F(MissionTest, ReceiverSamplesGivePowerWhenFresh) {
+  start_recharge();
+  estimate(RunState::kConverged, m->status().mission_id);
+  m->on_receiver("node-1", 40.0, t);  // 40 V across 200 ohm = 8 W
+  tx(20.0);
+  tx(20.0);
+  EXPECT_NEAR(m->status().received_power_w, 8.0, 1e-9);
+  EXPECT_NEAR(m->status().efficiency, 0.4, 1e-9);
+  m->on_receiver("node-2", 10.0, t);  // another node's sample is not ours
+  tx(20.0);
+  EXPECT_NEAR(m->status().received_power_w, 8.0, 1e-9);
+  t += 2.0;  // stale: back to the model (here the assumed efficiency)
+  tx(20.0);
+  EXPECT_NEAR(m->status().received_power_w, 0.4 * 20.0, 1e-9);
+}
+
+TEST(MissionCollect, WithABridgeTheNodeDataIsCollectedAndAcked) {
+  struct Box : FakeOutbox {
+    std::vector<std::uint32_t> acks;
+    void node_data_ack(const std::string&, std::uint32_t chunk, std::uint32_t) override { acks.push_back(chunk); }
+  } out;
+  MissionConfig cfg;
+  cfg.bridge = true;
+  cfg.target_energy_j = 1.0;
+  std::int64_t wall = 5;
+  MissionMachine m(cfg, out, ModelHooks{}, [&] { return wall; }, 1);
+  double t = 0;
+  std::int64_t ns = 0;
+  auto live = [&] {
+    GantryObservation g;
+    g.phase = GantryPhase::kSettled;
+    m.on_gantry_state(g, t);
+    ns += 50'000'000;
+    m.on_transmitter(TransmitterObservation{0.5, 40, 20, true, ns}, t);
+    m.on_tick(t);
+    t += 0.05;
+  };
+  EstimateObservation idle;
+  m.on_estimate(idle, t);
+  live();
+  m.on_command(Command{1, CommandKind::kRecharge, "", 0, 0, 0, ""}, t);
+  EstimateObservation conv;
+  conv.mission_id = m.status().mission_id;
+  conv.run_state = RunState::kConverged;
+  m.on_estimate(conv, t);
+  for (int i = 0; i < 40 && m.phase() == Phase::kCharging; ++i) live();
+  ASSERT_EQ(m.phase(), Phase::kCollecting);
+  m.on_node_data("node-1", 1, 16, 16, t);
+  m.on_node_data("node-1", 1, 16, 16, t);  // duplicate chunk: acked again, counted once
+  m.on_node_data("node-1", 2, 4, 20, t);
+  EXPECT_EQ(m.status().records_collected, 20u);
+  EXPECT_EQ(out.acks, (std::vector<std::uint32_t>{1, 1, 2}));
+  m.on_node_status("node-1", 0, t);
+  EXPECT_EQ(m.phase(), Phase::kDone);
+  EXPECT_EQ(m.status().result, "aligned+charged+collected");
+}
+
 }  // namespace
 }  // namespace ipt::mission
