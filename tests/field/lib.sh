@@ -4,7 +4,8 @@ FIELD_PIDS=()
 field_log() { printf '[%s] %s\n' "$(date +%H:%M:%S)" "$*" >&2; }
 
 # field_start NAME CMD...: runs CMD in the background with output in $FIELD_WORK/NAME.log;
-# the pid is in FIELD_PID_<NAME>.
+# the pid is in FIELD_PID_<NAME>. CMD must be an executable (timeout ..., ip netns exec ...), not a
+# shell function: a function would run in a subshell whose children a kill would not reach.
 field_start() {
   local name=$1; shift
   "$@" >>"$FIELD_WORK/$name.log" 2>&1 &

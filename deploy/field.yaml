@@ -1,0 +1,51 @@
+# The field deployment: four hosts, discovery through a Fast DDS discovery server, no multicast.
+#   vehicle   the irrigation mover's computer: transmitter sensing, estimator, mission
+#   gantry    the gantry controller next to the GRBL board (may be the vehicle computer itself)
+#   gateway   the field-edge box with the LoRa modem (serial) or the ChirpStack gateway + broker
+#   fleet     the farm office: discovery server, node data archive (and the fleet monitor)
+# On each host:   ipt-launch deploy/field.yaml --host <vehicle|gantry|gateway|fleet>
+# or install the systemd units of deploy/systemd/ (docs/field-link.md has the procedure).
+# Addresses: IPT_DS_ADDRESS is the fleet host's address on the field network; it must match the
+# RemoteServer locator in qos/field-profiles.xml (10.77.0.4 by default).
+version: 1
+defaults:
+  profiles: qos/field-profiles.xml   # discovery-server client, UDP only, tuned field roles
+  stop_timeout_s: 5
+  restart: {policy: on-failure, max_restarts: 10, delay_s: 2}   # never after exit 78/64
+components:
+  # --- fleet (farm office) ------------------------------------------------------------------
+  # The discovery server every participant is a client of. Started first on the fleet host.
+  - name: discovery
+    host: fleet
+    executable: systemd/ipt-discovery-server.sh
+    env: {IPT_DS_ADDRESS: "${IPT_DS_ADDRESS:-10.77.0.4}", IPT_DS_PORT: "11811", IPT_DS_ID: "0"}
+  # Keeps every node reading once and acknowledges it; only then may the bridge and the node forget it.
+  - name: node-archive
+    host: fleet
+    executable: ipt-node-archive
+    config: configs/node-archive.yaml
+  # --- gateway (field edge) -------------------------------------------------------------------
+  # Node frames from the LoRa modem on a serial port (configs/bridge-mqtt.yaml for ChirpStack).
+  - name: bridge
+    host: gateway
+    executable: ipt-bridge
+    config: configs/bridge-serial.yaml
+  # --- gantry controller ----------------------------------------------------------------------
+  - name: actuator
+    host: gantry
+    executable: ipt-actuator
+    config: configs/actuator-grbl.yaml
+  # --- vehicle --------------------------------------------------------------------------------
+  - name: sensor
+    host: vehicle
+    executable: ipt-sensor
+    config: configs/sensor-hwmon.yaml
+  - name: estimator
+    host: vehicle
+    executable: ipt-estimator
+    config: configs/estimator.yaml
+  - name: mission
+    host: vehicle
+    executable: ipt-mission
+    config: configs/mission.yaml
+    args: [--set, collect.bridge=true]   # a bridge is deployed: collect node data after charging

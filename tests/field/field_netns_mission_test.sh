@@ -1,0 +1,151 @@
+#!/usr/bin/env bash
+# Tier 4, root only: a full recharge mission with data collection across the field namespaces
+# (tests/field/netns_lib.sh). vehicle: ipt-sensor (sim), ipt-estimator, ipt-mission
+# (collect.bridge=true); gantry: ipt-actuator (sim); gateway: ipt-node-sim (IPT plant at the hidden
+# receiver, serial modem pty) + ipt-bridge; fleet: fastdds discovery + ipt-node-archive, and
+# ipt-missionctl sending MISSION_RECHARGE. Multicast is dropped everywhere; QoS from
+# deploy/qos/field-profiles.xml. Run A without loss (node-1), run B with 30 % of packets dropped on
+# the gateway link (node-2, same seeded store). Checks: both missions DONE, every stored reading of
+# each node in the archive exactly once, and duration(B) <= 1.5 x duration(A). Run C (node-3, 30 %
+# loss): the bridge is killed (SIGKILL) and restarted as the mission starts, then the gateway link
+# is cut for 60 s: the mission must end DONE or FAILED with an error text (never hang), and once
+# the link is back every reading of node-3 must still reach the archive exactly once.
+# Exits 77 (ctest SKIP) without root/netns/iptables or when the mission components are not built.
+#   field_netns_mission_test.sh BIN_DIR FIELD_PROFILES DOMAIN
+set -u
+bin=${1:?}; field_profiles=${2:?}; DOMAIN=${3:?}
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+source "$here/lib.sh"
+source "$here/netns_lib.sh"
+netns_require
+for exe in ipt-actuator ipt-sensor ipt-estimator ipt-mission ipt-missionctl ipt-bridge ipt-node-sim ipt-node-archive; do
+  [ -x "$bin/$exe" ] || netns_skip "$exe not built"
+done
+netns_init
+FIELD_WORK=$(mktemp -d /tmp/ipt-field-mission-XXXXXX)
+trap 'field_cleanup; netns_teardown; [ "${KEEP:-0}" = 1 ] || rm -rf "$FIELD_WORK"' EXIT
+trap 'exit 1' INT TERM
+netns_setup
+netns_loss 0
+profiles="$FIELD_WORK/field-profiles.xml"
+netns_profiles "$field_profiles" "$profiles"
+common=(--profiles "$profiles" --domain "$DOMAIN" --log-level info)
+cfg="$root/deploy/configs"
+rx=0.55; ry=0.30
+
+node_yaml() {  # radio id
+  cat > "$FIELD_WORK/node$1.yaml" <<YAML
+node: {radio_id: $1}
+vehicle: {state_timeout_s: 5}
+store: {path: $FIELD_WORK/node$1.store, history_days: 20, interval_s: 21600}
+radio:
+  duty_cycle: 0.5
+  uplink: {p_good_to_bad: 0.05, p_bad_to_good: 0.3, loss_good: 0.05, loss_bad: 0.6}
+  downlink: {p_good_to_bad: 0.05, p_bad_to_good: 0.3, loss_good: 0.05, loss_bad: 0.6}
+upload: {report_period_s: 1, ack_timeout_s: 3, window_chunks: 6, min_rectified_voltage_v: 0.5}
+transport: {backend: serial, serial_link: $FIELD_WORK/modem$1}
+plant: {model: physics, receiver_x_m: $rx, receiver_y_m: $ry, distal_m: 0.20}
+sim: {seed: 31}
+YAML
+}
+node_yaml 1; node_yaml 2; node_yaml 3
+cat > "$FIELD_WORK/archive.yaml" <<YAML
+archive: {path: $FIELD_WORK/archive.sqlite, acker_id: fleet-archive}
+YAML
+bridge_yaml() {
+  cat > "$FIELD_WORK/bridge$1.yaml" <<YAML
+store: {path: $FIELD_WORK/bridge.sqlite}
+transport: {backend: serial, serial_port: $FIELD_WORK/modem$1}
+dds: {republish_s: 3, required_acker: fleet-archive}
+YAML
+}
+bridge_yaml 1; bridge_yaml 2; bridge_yaml 3
+
+field_start discovery ip netns exec "$(ns fleet)" timeout 178 fastdds discovery -i 0 -l "${NETNS_ADDR[fleet]}" -p 11811
+sleep 1
+field_start archive ip netns exec "$(ns fleet)" timeout 178 "$bin/ipt-node-archive" "${common[@]}" --config "$FIELD_WORK/archive.yaml"
+field_start actuator ip netns exec "$(ns gantry)" timeout 178 "$bin/ipt-actuator" "${common[@]}" --config "$cfg/actuator-sim.yaml"
+field_start sensor ip netns exec "$(ns vehicle)" timeout 178 "$bin/ipt-sensor" "${common[@]}" --config "$cfg/sensor-sim.yaml" \
+    --set plant.receiver_x_m=$rx --set plant.receiver_y_m=$ry
+field_start estimator ip netns exec "$(ns vehicle)" timeout 178 "$bin/ipt-estimator" "${common[@]}" --config "$cfg/estimator.yaml"
+field_start mission ip netns exec "$(ns vehicle)" timeout 178 "$bin/ipt-mission" "${common[@]}" --config "$cfg/mission.yaml" \
+    --set collect.bridge=true
+
+run_mission() {  # radio id, loss
+  local id=$1 loss=$2 out="$FIELD_WORK/missionctl$1.out"
+  netns_loss "$loss"
+  field_start "node$id" ip netns exec "$(ns gateway)" timeout 178 "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node$id.yaml"
+  field_wait 10 test -e "$FIELD_WORK/modem$id" || { field_log "node sim $id did not start"; return 1; }
+  field_start "bridge$id" ip netns exec "$(ns gateway)" timeout 178 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge$id.yaml"
+  field_log "run $id: loss $loss on the gateway link, recharge of node-$id"
+  in_ns fleet timeout 80 "$bin/ipt-missionctl" --profiles "$profiles" --domain "$DOMAIN" --log-level warn recharge --node "node-$id" \
+      --truth "$rx,$ry" --timeout 70 --quiet > "$out" 2>&1
+  local rc=$?
+  field_wait 30 node_done "$id"
+  field_stop "bridge$id" TERM
+  field_stop "node$id" TERM
+  return $rc
+}
+# The archive is shared by both runs; per-node views for the exactly-once checks.
+node_view() { sqlite3 "$FIELD_WORK/archive.sqlite" "SELECT COUNT(*) FROM readings WHERE node='node-$1'"; }
+node_done() {
+  local id=$1
+  [ "$(node_stored "$FIELD_WORK/node$id.store")" -eq 0 ] && [ "$(node_view "$id")" -eq "$(node_created "$FIELD_WORK/node$id.store")" ]
+}
+check_node() {
+  local id=$1 created got distinct lo hi
+  created=$(node_created "$FIELD_WORK/node$id.store")
+  read -r got distinct lo hi < <(sqlite3 -separator ' ' "$FIELD_WORK/archive.sqlite" \
+      "SELECT COUNT(*), COUNT(DISTINCT record_id), MIN(record_id), MAX(record_id) FROM readings WHERE node='node-$id'")
+  field_log "node-$id created $created readings, stores $(node_stored "$FIELD_WORK/node$id.store"); archive $got ($distinct distinct, ids $lo..$hi)"
+  [ "$(node_stored "$FIELD_WORK/node$id.store")" -eq 0 ] && [ "$got" -eq "$created" ] && [ "$distinct" -eq "$created" ] &&
+    [ "$lo" -eq 1 ] && [ "$hi" -eq "$created" ]
+}
+duration() { sed -n 's/^RESULT //p' "$1" | tail -n 1 | sed -n 's/.*"duration_s":\([0-9.e+-]*\).*/\1/p'; }
+phase() { sed -n 's/^RESULT //p' "$1" | tail -n 1 | sed -n 's/.*"phase":"\([A-Z_]*\)".*/\1/p'; }
+
+start=$(date +%s)
+rc=0
+run_mission 1 0 || rc=1
+run_mission 2 0.3 || rc=1
+# Run C: bridge kill and a 60 s outage during the mission.
+netns_loss 0.3
+field_start node3 ip netns exec "$(ns gateway)" timeout 178 "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node3.yaml"
+field_wait 10 test -e "$FIELD_WORK/modem3" || rc=1
+field_start bridge3 ip netns exec "$(ns gateway)" timeout 178 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge3.yaml"
+field_log "run 3: loss 0.3, recharge of node-3 with a bridge kill and a 60 s outage"
+field_start missionctl3 ip netns exec "$(ns fleet)" timeout 110 "$bin/ipt-missionctl" --profiles "$profiles" \
+    --domain "$DOMAIN" --log-level warn recharge --node node-3 --truth "$rx,$ry" --timeout 100 --quiet
+sleep 3
+field_stop bridge3 KILL
+field_start bridge3 ip netns exec "$(ns gateway)" timeout 178 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge3.yaml"
+sleep 2
+netns_cut on
+field_log "run 3: bridge restarted, link cut; archive holds $(node_view 3) readings of node-3"
+sleep 60
+netns_cut off
+field_log "run 3: link back; archive holds $(node_view 3) readings of node-3"
+wait "$(field_pid missionctl3)"; rc3=$?
+field_wait 60 node_done 3
+p3=$(phase "$FIELD_WORK/missionctl3.log")
+err3=$(sed -n 's/^RESULT //p' "$FIELD_WORK/missionctl3.log" | tail -n 1 | sed -n 's/.*"error_text":"\([^"]*\)".*/\1/p')
+field_log "run 3: mission ended ${p3:-?} (missionctl exit $rc3)${err3:+: $err3}"
+case "$p3" in DONE) ;; FAILED) [ -n "$err3" ] || rc=1 ;; *) rc=1 ;; esac
+check_node 3 || rc=1
+d1=$(duration "$FIELD_WORK/missionctl1.out"); d2=$(duration "$FIELD_WORK/missionctl2.out")
+p1=$(phase "$FIELD_WORK/missionctl1.out"); p2=$(phase "$FIELD_WORK/missionctl2.out")
+field_log "mission without loss: ${p1:-?} in ${d1:-?} s; with 30 % loss on the gateway link: ${p2:-?} in ${d2:-?} s"
+[ "$p1" = DONE ] && [ "$p2" = DONE ] || rc=1
+check_node 1 || rc=1
+check_node 2 || rc=1
+if [ -n "$d1" ] && [ -n "$d2" ]; then
+  ratio=$(awk -v a="$d1" -v b="$d2" 'BEGIN{printf "%.2f", b/a}')
+  field_log "duration ratio (loss / no loss) = $ratio (target <= 1.5)"
+  awk -v r="$ratio" 'BEGIN{exit !(r <= 1.5)}' || rc=1
+else
+  rc=1
+fi
+field_log "total $(( $(date +%s) - start )) s"
+[ $rc -eq 0 ] && echo "field netns mission: PASS" || { echo "field netns mission: FAIL"; cat "$FIELD_WORK"/missionctl*.out; tail -n 15 "$FIELD_WORK"/*.log; }
+exit $rc

@@ -1,0 +1,68 @@
+# Network namespaces for the field tests (root). Source after lib.sh; needs FIELD_WORK and DOMAIN.
+# Hosts vehicle, gantry, gateway, fleet: one namespace each, eth0 = a veth into bridge ${NETNS_TAG}br
+# in the root namespace, addresses 10.177.<domain>.1..4; multicast dropped in every namespace.
+netns_skip() { echo "SKIP: $*"; exit 77; }
+
+netns_require() {
+  [ "$(id -u)" -eq 0 ] || netns_skip "needs root (CI runs as root)"
+  command -v ip >/dev/null && ip netns list >/dev/null 2>&1 || netns_skip "ip netns unavailable"
+  command -v iptables >/dev/null || netns_skip "iptables not installed"
+  command -v fastdds >/dev/null || netns_skip "fastdds (fastdds-tools) not installed"
+}
+
+NETNS_HOSTS=(vehicle gantry gateway fleet)
+netns_init() {
+  NETNS_TAG="ipf${DOMAIN}"   # interface names are at most 15 characters
+  NETNS_NET="10.177.${DOMAIN}"
+  declare -gA NETNS_ADDR=([vehicle]=$NETNS_NET.1 [gantry]=$NETNS_NET.2 [gateway]=$NETNS_NET.3 [fleet]=$NETNS_NET.4)
+}
+ns() { echo "${NETNS_TAG}-$1"; }
+in_ns() { local h=$1; shift; ip netns exec "$(ns "$h")" "$@"; }
+
+netns_teardown() {
+  local h
+  for h in "${NETNS_HOSTS[@]}"; do ip netns del "$(ns "$h")" 2>/dev/null; done
+  for h in "${NETNS_HOSTS[@]}"; do ip link del "${NETNS_TAG}${h:0:3}" 2>/dev/null; done
+  ip link del "${NETNS_TAG}br" 2>/dev/null
+  return 0
+}
+
+netns_setup() {
+  local h n host_if
+  netns_teardown
+  ip link add "${NETNS_TAG}br" type bridge || netns_skip "cannot create a bridge device"
+  ip link set "${NETNS_TAG}br" up
+  for h in "${NETNS_HOSTS[@]}"; do
+    n=$(ns "$h"); host_if="${NETNS_TAG}${h:0:3}"
+    ip netns add "$n"
+    ip link add "$host_if" type veth peer name eth0 netns "$n"
+    ip link set "$host_if" master "${NETNS_TAG}br" up
+    ip -n "$n" addr add "${NETNS_ADDR[$h]}/24" dev eth0
+    ip -n "$n" link set eth0 up
+    ip -n "$n" link set lo up
+    ip netns exec "$n" iptables -A OUTPUT -d 224.0.0.0/4 -j DROP
+    ip netns exec "$n" iptables -A INPUT -d 224.0.0.0/4 -j DROP
+  done
+  in_ns gateway iptables -N IPT_LOSS
+  in_ns gateway iptables -A INPUT -i eth0 -j IPT_LOSS
+  in_ns gateway iptables -A OUTPUT -o eth0 -j IPT_LOSS
+  if command -v ping >/dev/null; then
+    in_ns vehicle ping -c1 -W2 "${NETNS_ADDR[fleet]}" >/dev/null || { field_log "namespaces cannot reach each other"; exit 1; }
+  fi
+}
+
+# netns_loss PROBABILITY: every packet crossing the gateway's link (either way) is dropped with
+# this probability (0 = none); netns_cut on|off: drop everything on it.
+netns_loss() {
+  in_ns gateway iptables -F IPT_LOSS
+  if [ "$1" != 0 ]; then
+    in_ns gateway iptables -A IPT_LOSS -m statistic --mode random --probability "$1" -j DROP ||
+      netns_skip "iptables statistic match unavailable"
+  fi
+}
+netns_cut() {
+  if [ "$1" = on ]; then in_ns gateway iptables -I IPT_LOSS 1 -j DROP; else in_ns gateway iptables -D IPT_LOSS -j DROP; fi
+}
+
+# field-profiles.xml with the discovery server at the fleet namespace's address.
+netns_profiles() { sed "s/10\.77\.0\.4/${NETNS_ADDR[fleet]}/" "$1" > "$2"; }
