@@ -8,6 +8,8 @@ bench:
   warmup_s: 20
   # API poll period (adds up to this to each lag) [s] range [0.01, 10] s
   poll_period_s: 0.1
+  # /api/nodes poll period (500 nodes is a bigger answer; adds up to this to NodeStatus lags) [s] range [0.01, 60] s
+  node_poll_period_s: 0.25
   # Monitor RSS sampling period [s] range [0.1, 3600] s
   rss_period_s: 5
   # p95 lag target [s] range [0.01, 60] s

@@ -15,7 +15,7 @@ history:
   # Battery points kept per node; older ones are deleted range [10, 1e+06]
   battery_points_per_node: 1000
   # Particle clouds are kept for this many most recent missions (mission rows are kept forever) range [1, 1e+07]
-  cloud_missions_kept: 2000
+  cloud_missions_kept: 500
 memory:
   # Missions whose gantry path and clouds stay in memory (least recently updated evicted first) range [1, 100000]
   mission_details_cached: 64

@@ -38,6 +38,8 @@ ipt::config::Schema bench_schema() {
   s.add_double("bench.duration_s", 300.0, 5.0, 86400.0, "s", "Measured run length (after warm-up)");
   s.add_double("bench.warmup_s", 20.0, 0.0, 3600.0, "s", "Discovery and history warm-up, not measured");
   s.add_double("bench.poll_period_s", 0.1, 0.01, 10.0, "s", "API poll period (adds up to this to each lag)");
+  s.add_double("bench.node_poll_period_s", 0.25, 0.01, 60.0, "s",
+               "/api/nodes poll period (500 nodes is a bigger answer; adds up to this to NodeStatus lags)");
   s.add_double("bench.rss_period_s", 5.0, 0.1, 3600.0, "s", "Monitor RSS sampling period");
   s.add_double("bench.target_lag_s", 1.0, 0.01, 60.0, "s", "p95 lag target");
   s.add_string("bench.workdir", "", "Directory for the monitor's config and history (default: a new temp dir)");
@@ -85,6 +87,7 @@ int main(int argc, char** argv) {
     const double warmup_s = c.get_double("bench.warmup_s");
     const double poll_s = c.get_double("bench.poll_period_s");
     const double rss_s = c.get_double("bench.rss_period_s");
+    const double node_poll_s = c.get_double("bench.node_poll_period_s");
     const double target_s = c.get_double("bench.target_lag_s");
     ipt::fleet::SimRunOptions sim;
     sim.params = ipt::fleet::SimParams{};
@@ -201,7 +204,7 @@ int main(int argc, char** argv) {
         }
       }
       if (ipt::time::monotonic_s() >= next_nodes) {
-        next_nodes += std::max(poll_s, 1.0);
+        next_nodes += node_poll_s;
         auto res = client.Get("/api/nodes");
         const std::int64_t now = ipt::time::now_ns();
         if (res && res->status == 200) {
@@ -225,8 +228,8 @@ int main(int argc, char** argv) {
 
     std::vector<double> all;
     for (const auto& [k, v] : lags) all.insert(all.end(), v.begin(), v.end());
-    std::printf("\nlag = time a new sample is visible in the monitor's API - its source time (includes up to %.2f s of polling)\n",
-                poll_s);
+    std::printf("\nlag = time a new sample is visible in the monitor's API - its source time (includes up to %.2f s of\n"
+                "polling, %.2f s for NodeStatus)\n", poll_s, node_poll_s);
     std::printf("%-18s %8s %8s %8s %8s\n", "topic", "samples", "p50_s", "p95_s", "max_s");
     for (const auto& [k, v] : lags) {
       std::printf("%-18s %8zu %8.3f %8.3f %8.3f\n", k.c_str(), v.size(), quantile(v, 0.5), quantile(v, 0.95),

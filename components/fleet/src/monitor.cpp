@@ -22,7 +22,7 @@ ipt::config::Schema monitor_schema() {
                "At most one stored battery point per node per interval (decimation)");
   s.add_int("history.battery_points_per_node", 1000, 10, 1000000, "",
             "Battery points kept per node; older ones are deleted");
-  s.add_int("history.cloud_missions_kept", 2000, 1, 10000000, "",
+  s.add_int("history.cloud_missions_kept", 500, 1, 10000000, "",
             "Particle clouds are kept for this many most recent missions (mission rows are kept forever)");
   s.add_int("memory.mission_details_cached", 64, 1, 100000, "",
             "Missions whose gantry path and clouds stay in memory (least recently updated evicted first)");

@@ -30,7 +30,7 @@ class StoreError : public std::runtime_error {
 struct StoreLimits {
   double battery_interval_s{60.0};       // at most one battery point per node per interval
   int battery_points_per_node{1000};     // oldest points beyond this are deleted
-  int cloud_missions_kept{2000};         // particle clouds are kept for the newest N missions
+  int cloud_missions_kept{500};         // particle clouds are kept for the newest N missions
 };
 
 struct NodeRow {
