@@ -28,5 +28,14 @@ dds:
   republish_s: 5
   # chunks republished per round at most range [1, 10000] (advanced)
   republish_batch: 64
+bridge:
+  # responder_id of this bridge's MeasurementAnswers
+  responder_id: "bridge-1"
+measurement:
+  # V_Rout measurement: wait this long for node reports before answering UNAVAILABLE [s] range [0.1, 600] s
+  max_wait_s: 5
+  # V_Rout measurement: reports needed after the request range [1, 100]
+  min_samples: 1
+dds:
   # only a NodeDataAck from this acker_id releases data (empty: any acker)
   required_acker: "fleet-archive"

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <cmath>
 #include <random>
 
 #include "ipt/bridge/bridge_core.hpp"
@@ -161,4 +162,36 @@ TEST(BridgeCoreTest, PruneBoundsTheStore) {
   core.on_ack("node-1", 1, 5, "a", kT0);
   EXPECT_EQ(store.prune(kT0 + 1), 5u);
   EXPECT_EQ(store.total_count(), 0u);
+}
+
+#include "ipt/bridge/voltage_desk.hpp"
+
+TEST(VoltageDeskTest, AveragesReportsAfterTheRequestAndCachesRetries) {
+  VoltageDesk desk(5.0, 2);
+  desk.on_report("node-1", 99.0, 0.0);  // before the request: never used
+  VoltageAnswer a;
+  EXPECT_FALSE(desk.on_request({"vehicle-1", 7, "node-1", 0.1, 0.2, 0.5}, 1.0, a));
+  desk.on_report("node-1", 10.0, 1.2);
+  desk.on_report("node-2", 50.0, 1.3);  // another node
+  EXPECT_TRUE(desk.poll(1.6).empty()) << "one report is not enough (min_samples 2)";
+  desk.on_report("node-1", 12.0, 2.0);
+  const auto out = desk.poll(2.1);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(out[0].ok);
+  EXPECT_NEAR(out[0].mean_v, 11.0, 1e-12);
+  EXPECT_NEAR(out[0].stddev_v, std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(out[0].count, 2u);
+  EXPECT_TRUE(desk.on_request({"vehicle-1", 7, "node-1", 0.1, 0.2, 0.5}, 3.0, a)) << "retry answered from cache";
+  EXPECT_NEAR(a.mean_v, 11.0, 1e-12);
+}
+
+TEST(VoltageDeskTest, SilentNodeIsUnavailableWithAReason) {
+  VoltageDesk desk(2.0, 1);
+  VoltageAnswer a;
+  desk.on_request({"vehicle-1", 1, "node-9", 0, 0, 0.3}, 0.0, a);
+  EXPECT_TRUE(desk.poll(1.0).empty());
+  const auto out = desk.poll(2.5);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_FALSE(out[0].ok);
+  EXPECT_NE(out[0].error_text.find("node-9"), std::string::npos) << out[0].error_text;
 }

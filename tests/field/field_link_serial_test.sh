@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Tier 4, no root: ipt-node-sim (serial LoRa modem on a pty) -> ipt-bridge -> DDS -> ipt-node-archive,
-# with bursty Gilbert-Elliott loss both ways, duplicated and corrupted frames, and the bridge
+# with bursty Gilbert-Elliott loss both ways, 10 % duplicated and 15 % corrupted frames, and the bridge
 # killed (SIGKILL) and restarted mid-upload, then the archive restarted. Every reading the node
 # ever stored must end in the archive exactly once and be deleted on the node.
 #   field_link_serial_test.sh BIN_DIR PROFILES DOMAIN
@@ -19,7 +19,7 @@ store: {path: $FIELD_WORK/node.store, history_days: 15, interval_s: 21600}
 radio:
   duty_cycle: 0.1
   duplicate_probability: 0.1
-  corrupt_probability: 0.05
+  corrupt_probability: 0.15
   uplink: {p_good_to_bad: 0.1, p_bad_to_good: 0.3, loss_good: 0.1, loss_bad: 0.7}
   downlink: {p_good_to_bad: 0.1, p_bad_to_good: 0.3, loss_good: 0.1, loss_bad: 0.7}
 upload: {report_period_s: 3, ack_timeout_s: 4, window_chunks: 3}

@@ -1,7 +1,7 @@
 # ipt_bridge_core: bridge logic and its SQLite custody store; no DDS (unit-tested directly).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPT_SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-add_library(ipt_bridge_core STATIC src/sqlite.cpp src/bridge_store.cpp src/bridge_core.cpp)
+add_library(ipt_bridge_core STATIC src/sqlite.cpp src/bridge_store.cpp src/bridge_core.cpp src/voltage_desk.cpp)
 target_include_directories(ipt_bridge_core PUBLIC include)
 target_link_libraries(ipt_bridge_core PUBLIC ipt_radio PkgConfig::IPT_SQLITE3 spdlog::spdlog)
 

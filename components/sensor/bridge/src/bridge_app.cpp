@@ -9,6 +9,7 @@
 
 #include "ipt/bridge/bridge_app.hpp"
 #include "ipt/bridge/bridge_core.hpp"
+#include "ipt/bridge/voltage_desk.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
@@ -148,8 +149,9 @@ class MqttBackend : public Backend {
 // DDS side of the bridge's events.
 class DdsOutputs : public BridgeOutputs {
  public:
-  DdsOutputs(ipt::dds::Participant& p, Backend& backend)
+  DdsOutputs(ipt::dds::Participant& p, Backend& backend, VoltageDesk& desk)
       : backend_(backend),
+        desk_(desk),
         receiver_(p, ipt::dds::topics::kReceiverSample, ipt::dds::roles::kStreamWriter),
         status_(p, ipt::dds::topics::kNodeStatus, ipt::dds::roles::kStateWriter),
         data_(p, ipt::dds::topics::kNodeData, ipt::dds::roles::kFieldLinkWriter) {}
@@ -163,6 +165,7 @@ class DdsOutputs : public BridgeOutputs {
     r.link_snr_db(e.meta.snr_db);
     r.frame_sequence(e.sequence);
     receiver_.write(r, e.heard_ns);
+    desk_.on_report(e.node, e.report.rectified_voltage_v(), ipt::time::monotonic_s());
     ipt::msg::NodeStatus s;
     s.node_id(e.node);
     s.battery_voltage_v(e.report.battery_voltage_v());
@@ -201,6 +204,7 @@ class DdsOutputs : public BridgeOutputs {
 
  private:
   Backend& backend_;
+  VoltageDesk& desk_;
   ipt::dds::Writer<ipt::msg::ReceiverSamplePubSubType> receiver_;
   ipt::dds::Writer<ipt::msg::NodeStatusPubSubType> status_;
   ipt::dds::Writer<ipt::msg::NodeDataPubSubType> data_;
@@ -224,6 +228,10 @@ config::Schema bridge_schema() {
   s.add_double("dds.republish_s", 5.0, 0.2, 3600.0, "s",
                "republish NodeData not acknowledged within this (lost sample, reader away, restart)");
   s.add_int("dds.republish_batch", 64, 1, 10000, "", "chunks republished per round at most").advanced();
+  s.add_string("bridge.responder_id", "bridge-1", "responder_id of this bridge's MeasurementAnswers");
+  s.add_double("measurement.max_wait_s", 5.0, 0.1, 600.0, "s",
+               "V_Rout measurement: wait this long for node reports before answering UNAVAILABLE");
+  s.add_int("measurement.min_samples", 1, 1, 100, "", "V_Rout measurement: reports needed after the request");
   s.add_string("dds.required_acker", "",
                "only a NodeDataAck from this acker_id releases data (empty: any acker)");
   return s;
@@ -251,8 +259,41 @@ int run_bridge(const cli::Context& ctx) {
                                               static_cast<int>(cfg.get_int("transport.baud")));
   }
   ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-bridge");
-  DdsOutputs outputs(participant, *backend);
+  VoltageDesk desk(cfg.get_double("measurement.max_wait_s"), static_cast<std::uint32_t>(cfg.get_int("measurement.min_samples")));
+  DdsOutputs outputs(participant, *backend, desk);
   BridgeCore core(params, store, outputs);
+  const std::string responder = cfg.get_string("bridge.responder_id");
+
+  // MeasurementRequest(SIGNAL_RECTIFIED_VOLTAGE) for our nodes -> MeasurementAnswer.
+  ipt::dds::Writer<ipt::msg::MeasurementAnswerPubSubType> answer_writer(
+      participant, ipt::dds::topics::kMeasurementAnswer, ipt::dds::roles::kCommandWriter);
+  std::mutex request_mutex;
+  std::deque<VoltageRequest> requests;
+  ipt::dds::Reader<ipt::msg::MeasurementRequestPubSubType> request_reader(
+      participant, ipt::dds::topics::kMeasurementRequest, ipt::dds::roles::kCommandReader,
+      [&](const ipt::msg::MeasurementRequest& r, const ipt::dds::SampleContext&) {
+        if (r.kind() != ipt::msg::SIGNAL_RECTIFIED_VOLTAGE) return;
+        std::lock_guard<std::mutex> lock(request_mutex);
+        if (requests.size() < 1000) {
+          requests.push_back({r.vehicle_id().to_string(), r.request_id(), r.node_id().to_string(), r.pose().x_m(),
+                              r.pose().y_m(), r.window_s()});
+        }
+      });
+  auto publish_answer = [&](const VoltageAnswer& a) {
+    ipt::msg::MeasurementAnswer m;
+    m.responder_id(responder);
+    m.vehicle_id(a.request.vehicle_id);
+    m.request_id(a.request.request_id);
+    m.kind(ipt::msg::SIGNAL_RECTIFIED_VOLTAGE);
+    m.status(a.ok ? ipt::msg::MEASUREMENT_OK : ipt::msg::MEASUREMENT_UNAVAILABLE);
+    m.value(a.mean_v);
+    m.stddev(a.stddev_v);
+    m.sample_count(a.count);
+    m.pose().x_m(a.request.pose_x_m);
+    m.pose().y_m(a.request.pose_y_m);
+    m.error_text(a.error_text.substr(0, 128));
+    answer_writer.write(m);
+  };
 
   struct AckIn {
     std::string node, acker;
@@ -278,6 +319,18 @@ int run_bridge(const cli::Context& ctx) {
       batch.swap(acks);
     }
     for (const auto& a : batch) core.on_ack(a.node, a.chunk_id, a.last, a.acker, ipt::time::now_ns());
+    std::deque<VoltageRequest> reqs;
+    {
+      std::lock_guard<std::mutex> lock(request_mutex);
+      reqs.swap(requests);
+    }
+    for (const auto& r : reqs) {
+      std::uint32_t radio_id = 0;
+      if (!core.radio_id_of(r.node_id, radio_id)) continue;  // another bridge's node
+      VoltageAnswer cached;
+      if (desk.on_request(r, ipt::time::monotonic_s(), cached)) publish_answer(cached);
+    }
+    for (const auto& a : desk.poll(ipt::time::monotonic_s())) publish_answer(a);
     core.tick(ipt::time::now_ns());
     watchdog.kick();
     const double now = ipt::time::monotonic_s();
