@@ -364,8 +364,8 @@ class InfoPlanner final : public Planner {
       if (off_c <= config_.success_radius_m) {
         p1 += hs.weight[j] * share * stop_chance(off_c, sigma2, config_.stop_radius_m);
       }
-      // The next move (to the mode) adds its own approach samples: ask for twice the radius.
-      p2 += hs.weight[j] * share * stop_chance(0.0, sigma2, 2.0 * config_.stop_radius_m);
+      // The next move (to the mode) brings its own approach samples: ask only for centimetres.
+      p2 += hs.weight[j] * share * stop_chance(0.0, sigma2, 8.0 * config_.stop_radius_m);
     }
     if (entropy_) {
       moves_out = 0.0;
