@@ -42,3 +42,12 @@ if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive AND TAR
   set_tests_properties(field_netns_mission PROPERTIES TIMEOUT 200 LABELS "field;root" SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE)
 endif()
+
+# A short libFuzzer run of both targets on every test run (the full 1,000,000-input run is
+# `tests/field/fuzz/run_fuzz.sh`, see docs/field-link.md). Only when clang++ is installed.
+find_program(IPT_FIELD_CLANGXX clang++)
+if(IPT_FIELD_CLANGXX)
+  add_test(NAME field_fuzz_smoke
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh 50000 ${CMAKE_BINARY_DIR}/field-fuzz)
+  set_tests_properties(field_fuzz_smoke PROPERTIES TIMEOUT 600 LABELS "field;fuzz")
+endif()
