@@ -51,3 +51,8 @@ if(IPT_FIELD_CLANGXX)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh 50000 ${CMAKE_BINARY_DIR}/field-fuzz)
   set_tests_properties(field_fuzz_smoke PROPERTIES TIMEOUT 600 LABELS "field;fuzz")
 endif()
+if(TARGET ipt-node-archive)
+  add_test(NAME field_sd_notify
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sd_notify_test.sh ${_field_bin} ${_field_profiles} 86)
+  set_tests_properties(field_sd_notify PROPERTIES TIMEOUT 60 LABELS "field")
+endif()
