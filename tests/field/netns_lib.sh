@@ -24,6 +24,7 @@ netns_teardown() {
   for h in "${NETNS_HOSTS[@]}"; do ip netns del "$(ns "$h")" 2>/dev/null; done
   for h in "${NETNS_HOSTS[@]}"; do ip link del "${NETNS_TAG}${h:0:3}" 2>/dev/null; done
   ip link del "${NETNS_TAG}br" 2>/dev/null
+  while iptables -D FORWARD -i "${NETNS_TAG}br" -o "${NETNS_TAG}br" -j ACCEPT 2>/dev/null; do :; done
   return 0
 }
 
@@ -32,6 +33,9 @@ netns_setup() {
   netns_teardown
   ip link add "${NETNS_TAG}br" type bridge || netns_skip "cannot create a bridge device"
   ip link set "${NETNS_TAG}br" up
+  # With br_netfilter loaded, bridged frames traverse the root FORWARD chain; a host whose policy
+  # is DROP (e.g. with docker) would cut the test network. Accept within our bridge (removed on exit).
+  iptables -I FORWARD -i "${NETNS_TAG}br" -o "${NETNS_TAG}br" -j ACCEPT 2>/dev/null
   for h in "${NETNS_HOSTS[@]}"; do
     n=$(ns "$h"); host_if="${NETNS_TAG}${h:0:3}"
     ip netns add "$n"
