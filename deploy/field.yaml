@@ -17,7 +17,7 @@ components:
   # The discovery server every participant is a client of. Started first on the fleet host.
   - name: discovery
     host: fleet
-    executable: systemd/ipt-discovery-server.sh
+    executable: ${MANIFEST_DIR}/systemd/ipt-discovery-server.sh
     env: {IPT_DS_ADDRESS: "${IPT_DS_ADDRESS:-10.77.0.4}", IPT_DS_PORT: "11811", IPT_DS_ID: "0"}
   # Keeps every node reading once and acknowledges it; only then may the bridge and the node forget it.
   - name: node-archive
