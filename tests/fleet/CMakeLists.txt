@@ -13,15 +13,15 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME fleet_restart_no_loss
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.py
             --bin ${_bin} --profiles ${_profiles} --domain 101 --workdir ${CMAKE_CURRENT_BINARY_DIR}/restart)
-  set_tests_properties(fleet_restart_no_loss PROPERTIES TIMEOUT 240 LABELS "system")
+  set_tests_properties(fleet_restart_no_loss PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1 TIMEOUT 240 LABELS "system")
   add_test(NAME fleet_browser_dashboard
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py
             --bin ${_bin} --profiles ${_profiles} --domain 102 --workdir ${CMAKE_CURRENT_BINARY_DIR}/browser)
-  set_tests_properties(fleet_browser_dashboard PROPERTIES TIMEOUT 240 LABELS "system")
+  set_tests_properties(fleet_browser_dashboard PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1 TIMEOUT 240 LABELS "system")
   add_test(NAME fleet_status_cli
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/status_test.py
             --bin ${_bin} --profiles ${_profiles} --domain 103 --workdir ${CMAKE_CURRENT_BINARY_DIR}/status)
-  set_tests_properties(fleet_status_cli PROPERTIES TIMEOUT 120 LABELS "system")
+  set_tests_properties(fleet_status_cli PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1 TIMEOUT 120 LABELS "system")
 endif()
 # The full-size fleet (50 vehicles, 500 nodes) for a short run; docs/fleet.md has a long one.
 add_test(NAME fleet_bench_short
