@@ -11,6 +11,9 @@
                   state of every vehicle/node at once.
     field_link_*  reliable, transient local, keep last 64: data that crosses the slow lossy radio
                   backhaul; faster heartbeats and NACK responses, bounded history.
+  Resource limits: Fast DDS allows only 10 keyed instances per reader/writer by default, which
+  would hide the 11th vehicle or node from a fleet monitor; every role states its instance bound
+  (state: 4096 vehicles/nodes, stream: 1024 sources, command: 256 requesters) explicitly.
   Used on one host and for tests. The multi-host profiles (discovery server, no multicast) live in
   deploy/qos/field-profiles.xml.
 -->
@@ -29,6 +32,11 @@
   <data_writer profile_name="stream_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>5120</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>5</max_samples_per_instance>
+      </resourceLimitsQos>
     </topic>
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -39,6 +47,11 @@
   <data_reader profile_name="stream_reader">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>5120</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>5</max_samples_per_instance>
+      </resourceLimitsQos>
     </topic>
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -50,6 +63,11 @@
   <data_writer profile_name="command_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+      </resourceLimitsQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -63,6 +81,11 @@
   <data_reader profile_name="command_reader">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+      </resourceLimitsQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -76,6 +99,11 @@
   <data_writer profile_name="state_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>4096</max_samples>
+        <max_instances>4096</max_instances>
+        <max_samples_per_instance>1</max_samples_per_instance>
+      </resourceLimitsQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -89,6 +117,11 @@
   <data_reader profile_name="state_reader">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>4096</max_samples>
+        <max_instances>4096</max_instances>
+        <max_samples_per_instance>1</max_samples_per_instance>
+      </resourceLimitsQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -102,6 +135,11 @@
   <data_writer profile_name="field_link_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>65536</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>64</max_samples_per_instance>
+      </resourceLimitsQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
@@ -115,6 +153,11 @@
   <data_reader profile_name="field_link_reader">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>65536</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>64</max_samples_per_instance>
+      </resourceLimitsQos>
     </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
