@@ -13,11 +13,11 @@ workspace:
   size_y_m: 0.8
 filter:
   # Prior layout of the particles (one of uniform | low_discrepancy)
-  init: "uniform"
+  init: "low_discrepancy"
   # Particles (the paper: 1875 over 0.8 x 0.8 m) range [10, 200000]
   particles: 1875
-  # h of the particles when the mission's prior is a range: fixed uses filter.distal_m; planes splits them over filter.distal_planes planes; continuous draws h (one of fixed | planes | continuous)
-  distal_mode: "fixed"
+  # h of the particles: fixed uses filter.distal_m (the mission's h when it gives one); planes splits them over filter.distal_planes planes; continuous draws h and moves it with the particles (a mission's single h becomes h +- filter.known_distal_uncertainty_m) (one of fixed | planes | continuous)
+  distal_mode: "continuous"
   # Distal separation assumed when the mission gives none [m] range [0.05, 0.5] m
   distal_m: 0.1975
   # Lower end of the h prior for planes/continuous [m] range [0.05, 0.5] m
@@ -26,6 +26,8 @@ filter:
   distal_hi_m: 0.3
   # Planes of the planes mode (Section 2.2.3) range [1, 64]
   distal_planes: 8
+  # planes/continuous: half-width of the h prior around the h a mission gives (a rig's h is known to a few cm, like ipt-bench's filter.distal_uncertainty_m); 0 = the 2D filter at that h [m] range [0, 0.2] m
+  known_distal_uncertainty_m: 0.03
   # Measurement likelihood (one of gaussian | student_t)
   likelihood: "gaussian"
   # never = SIS; once_above_threshold = the paper's SIR; ess = whenever ESS < half the particles (one of never | once_above_threshold | ess)
@@ -34,15 +36,17 @@ filter:
   scheme: "systematic"
   # Rejuvenation after resampling (one of none | jitter | metropolis)
   move: "metropolis"
-  # Prior std of an unknown model gain (0 trusts the model) range [0, 1] (advanced)
-  gain_prior_sigma: 0
+  # Prior std of an unknown model gain, marginalised (0 trusts the model) range [0, 1] (advanced)
+  gain_prior_sigma: 0.1
 planner:
   # Next-pose planner: mls = the paper's rule (one of mls | expected_moves | entropy)
-  kind: "expected_moves"
+  kind: "entropy"
   # mls: aligned when the best particle is this close [m] range [0.0005, 0.1] m
   mls_stop_m: 0.005
+  # Information planners: score per metre of travel (entropy: nats/m; expected_moves: moves/m) [1/m] range [0, 100] 1/m
+  path_cost_per_m: 2
   # Information planners: posterior mass radius of the stopping rule [m] range [0.0005, 0.05] m
-  stop_radius_m: 0.004
+  stop_radius_m: 0.005
   # Information planners: mass within stop_radius_m that stops range [0.1, 0.999]
   stop_mass: 0.9
 noise:
@@ -54,7 +58,7 @@ noise:
   on_move_current_sigma_a: 0.005
 on_move:
   # Fuse TransmitterSample stream samples taken while the gantry moves, each stamped with the pose interpolated from GantryState at its source time
-  enabled: false
+  enabled: true
   # Stream rate the planner assumes [Hz] range [0.1, 1000] Hz
   rate_hz: 20
   # GantryState poses further apart than this cannot stamp a sample [s] range [0.01, 5] s (advanced)

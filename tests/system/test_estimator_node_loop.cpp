@@ -222,5 +222,30 @@ TEST_F(LoopTest, OnMoveSamplesAreStampedWithTheInterpolatedPose) {
   EXPECT_EQ(loop->session().readings(), 1) << "on-move samples are not settled readings";
 }
 
+// A mission's single h with a continuous-h filter (the node's default, as benchmarked): the prior
+// is h +- known_distal_uncertainty_m inside the model's range; 0 keeps the 2D filter at h.
+TEST(LoopPrior, KnownDistalWithContinuousHIsAnIntervalAroundIt) {
+  FakeOutbox out;
+  ProtocolConfig proto;
+  proto.known_distal_uncertainty_m = 0.03;
+  SessionConfig cfg = small_session();
+  cfg.filter.distal_mode = DistalMode::kContinuous;
+  AlignmentLoop loop(std::make_shared<BumpModel>(), cfg, proto, out, 1);
+  loop.on_start(StartRequest{1, "node-1", 0.2, 0.2, 7}, 0.0);
+  const FilterConfig& f = loop.session().config().filter;
+  EXPECT_EQ(f.distal_mode, DistalMode::kContinuous);
+  EXPECT_NEAR(f.distal_lo_m, 0.17, 1e-12);
+  EXPECT_NEAR(f.distal_hi_m, 0.23, 1e-12);
+  // Clipped to the model's range [0.1, 0.4].
+  loop.on_start(StartRequest{2, "node-1", 0.39, 0.39, 7}, 1.0);
+  EXPECT_NEAR(loop.session().config().filter.distal_hi_m, 0.4, 1e-12);
+
+  proto.known_distal_uncertainty_m = 0.0;
+  AlignmentLoop fixed(std::make_shared<BumpModel>(), cfg, proto, out, 100);
+  fixed.on_start(StartRequest{3, "node-1", 0.2, 0.2, 7}, 0.0);
+  EXPECT_EQ(fixed.session().config().filter.distal_mode, DistalMode::kFixed);
+  EXPECT_NEAR(fixed.session().config().filter.distal_m, 0.2, 1e-12);
+}
+
 }  // namespace
 }  // namespace ipt::estimator::node

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -75,9 +76,21 @@ void AlignmentLoop::on_start(const StartRequest& start, double now_s) {
            now_s);
       return;
     }
-    if (start.distal_min_m == start.distal_max_m) {
+    if (start.distal_min_m == start.distal_max_m &&
+        (cfg.filter.distal_mode == DistalMode::kFixed || !(protocol_.known_distal_uncertainty_m > 0.0))) {
       cfg.filter.distal_mode = DistalMode::kFixed;
       cfg.filter.distal_m = start.distal_min_m;
+    } else if (start.distal_min_m == start.distal_max_m) {
+      // A known h is known to a few cm (the benchmarked prior): h +- u, inside the model's range.
+      double lo = 0.0, hi = 0.0;
+      session_.model().valid_distal_range(lo, hi);
+      const double u = protocol_.known_distal_uncertainty_m;
+      cfg.filter.distal_m = std::clamp(start.distal_min_m, lo, hi);
+      cfg.filter.distal_lo_m = std::max(lo, start.distal_min_m - u);
+      cfg.filter.distal_hi_m = std::min(hi, start.distal_min_m + u);
+      if (!(cfg.filter.distal_hi_m > cfg.filter.distal_lo_m)) {
+        cfg.filter.distal_mode = DistalMode::kFixed;
+      }
     } else {
       if (cfg.filter.distal_mode == DistalMode::kFixed) cfg.filter.distal_mode = DistalMode::kPlanes;
       cfg.filter.distal_lo_m = start.distal_min_m;

@@ -17,29 +17,35 @@ config::Schema estimator_node_schema() {
                {"current", "voltage", "combined"});
   s.add_double("workspace.size_x_m", 0.8, 0.05, 5.0, "m", "Gantry travel in x (particles are drawn over it)");
   s.add_double("workspace.size_y_m", 0.8, 0.05, 5.0, "m", "Gantry travel in y");
-  s.add_string("filter.init", "uniform", "Prior layout of the particles", {"uniform", "low_discrepancy"});
+  s.add_string("filter.init", "low_discrepancy", "Prior layout of the particles", {"uniform", "low_discrepancy"});
   s.add_int("filter.particles", 1875, 10, 200000, "", "Particles (the paper: 1875 over 0.8 x 0.8 m)");
-  s.add_string("filter.distal_mode", "fixed", "h of the particles when the mission's prior is a range: fixed uses "
-               "filter.distal_m; planes splits them over filter.distal_planes planes; continuous draws h",
+  s.add_string("filter.distal_mode", "continuous", "h of the particles: fixed uses filter.distal_m (the mission's h "
+               "when it gives one); planes splits them over filter.distal_planes planes; continuous draws h and "
+               "moves it with the particles (a mission's single h becomes h +- filter.known_distal_uncertainty_m)",
                {"fixed", "planes", "continuous"});
   s.add_double("filter.distal_m", 0.1975, 0.05, 0.5, "m", "Distal separation assumed when the mission gives none");
   s.add_double("filter.distal_lo_m", 0.16, 0.05, 0.5, "m", "Lower end of the h prior for planes/continuous");
   s.add_double("filter.distal_hi_m", 0.30, 0.05, 0.5, "m", "Upper end of the h prior for planes/continuous");
   s.add_int("filter.distal_planes", 8, 1, 64, "", "Planes of the planes mode (Section 2.2.3)");
+  s.add_double("filter.known_distal_uncertainty_m", 0.03, 0.0, 0.2, "m",
+               "planes/continuous: half-width of the h prior around the h a mission gives (a rig's h is known "
+               "to a few cm, like ipt-bench's filter.distal_uncertainty_m); 0 = the 2D filter at that h");
   s.add_string("filter.likelihood", "gaussian", "Measurement likelihood", {"gaussian", "student_t"});
   s.add_string("filter.resampling", "ess", "never = SIS; once_above_threshold = the paper's SIR; ess = whenever ESS < half the particles",
                {"never", "once_above_threshold", "ess"});
   s.add_string("filter.scheme", "systematic", "Resampling scheme", {"multinomial", "systematic", "stratified", "residual"});
   s.add_string("filter.move", "metropolis", "Rejuvenation after resampling", {"none", "jitter", "metropolis"});
-  s.add_double("filter.gain_prior_sigma", 0.0, 0.0, 1.0, "", "Prior std of an unknown model gain (0 trusts the model)").advanced();
-  s.add_string("planner.kind", "expected_moves", "Next-pose planner: mls = the paper's rule", {"mls", "expected_moves", "entropy"});
+  s.add_double("filter.gain_prior_sigma", 0.1, 0.0, 1.0, "", "Prior std of an unknown model gain, marginalised (0 trusts the model)").advanced();
+  s.add_string("planner.kind", "entropy", "Next-pose planner: mls = the paper's rule", {"mls", "expected_moves", "entropy"});
   s.add_double("planner.mls_stop_m", 0.01, 0.0005, 0.1, "m", "mls: aligned when the best particle is this close");
-  s.add_double("planner.stop_radius_m", 0.004, 0.0005, 0.05, "m", "Information planners: posterior mass radius of the stopping rule");
+  s.add_double("planner.path_cost_per_m", 2.0, 0.0, 100.0, "1/m",
+               "Information planners: score per metre of travel (entropy: nats/m; expected_moves: moves/m)");
+  s.add_double("planner.stop_radius_m", 0.005, 0.0005, 0.05, "m", "Information planners: posterior mass radius of the stopping rule");
   s.add_double("planner.stop_mass", 0.9, 0.1, 0.999, "", "Information planners: mass within stop_radius_m that stops");
   s.add_double("noise.current_sigma_a", 0.003, 1e-6, 1.0, "A", "Std of a settled (averaged) I_in reading");
   s.add_double("noise.voltage_sigma_v", 0.3, 1e-4, 50.0, "V", "Std of a settled V_Rout reading");
   s.add_double("noise.on_move_current_sigma_a", 0.005, 1e-6, 1.0, "A", "Std of one I_in stream sample");
-  s.add_bool("on_move.enabled", false, "Fuse TransmitterSample stream samples taken while the gantry moves, each "
+  s.add_bool("on_move.enabled", true, "Fuse TransmitterSample stream samples taken while the gantry moves, each "
              "stamped with the pose interpolated from GantryState at its source time");
   s.add_double("on_move.rate_hz", 20.0, 0.1, 1000.0, "Hz", "Stream rate the planner assumes");
   s.add_double("on_move.max_gap_s", 0.5, 0.01, 5.0, "s", "GantryState poses further apart than this cannot stamp a sample").advanced();
@@ -90,6 +96,7 @@ SessionConfig session_config_from(const config::Config& cfg) {
   f.gain_prior_sigma = cfg.get_double("filter.gain_prior_sigma");
   s.planner.kind = cfg.get_string("planner.kind");
   s.planner.mls_stop_m = cfg.get_double("planner.mls_stop_m");
+  s.planner.path_cost_per_m = cfg.get_double("planner.path_cost_per_m");
   s.planner.stop_radius_m = cfg.get_double("planner.stop_radius_m");
   s.planner.stop_mass = cfg.get_double("planner.stop_mass");
   s.signal = checked("signal", [&] { return parse_signal_use(cfg.get_string("signal")); });
@@ -119,6 +126,7 @@ ProtocolConfig protocol_config_from(const config::Config& cfg) {
   p.heartbeat_s = cfg.get_double("protocol.heartbeat_s");
   p.cloud_points = static_cast<int>(cfg.get_int("cloud.points"));
   p.on_move_max_gap_s = cfg.get_double("on_move.max_gap_s");
+  p.known_distal_uncertainty_m = cfg.get_double("filter.known_distal_uncertainty_m");
   const std::string sig = cfg.get_string("signal");
   p.request_current = sig == "current" || sig == "combined";
   p.request_voltage = sig == "voltage" || sig == "combined";

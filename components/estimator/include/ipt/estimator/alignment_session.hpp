@@ -90,6 +90,7 @@ class AlignmentSession {
 
   const ParticleFilter& filter() const { return *filter_; }
   const SessionConfig& config() const { return config_; }
+  const model::SignalModel& model() const { return *model_; }
   const char* planner_name() const { return planner_ ? planner_->name() : ""; }
 
  private:

@@ -61,6 +61,9 @@ struct ProtocolConfig {
   double heartbeat_s{1.0};             // AlignmentEstimate re-published at least this often
   int cloud_points{300};               // ParticleCloud size, 0 = no clouds
   double on_move_max_gap_s{0.5};       // GantryState poses further apart cannot stamp a sample
+  // A mission's single h with a planes/continuous filter: prior h +- this (inside the model's
+  // range); 0 = the 2D filter at that h.
+  double known_distal_uncertainty_m{0.0};
   // Signals requested at each settled pose (from SessionConfig::signal).
   bool request_current{true};
   bool request_voltage{false};
