@@ -145,6 +145,59 @@ TEST(EmpiricalModel, BehaviourOutsideTheFit) {
   EXPECT_EQ(emp.name(), "empirical(3 planes)");
 }
 
+// With sweeps past the fit range, the model tapers from its 0.30 m value to the far-field floor
+// it measured there (V_Rout 0 behind the diodes, I_in the idle draw), continuous at the edge, and
+// follows the plant's tail; the floor survives a YAML round trip.
+TEST(EmpiricalModel, FarFieldTaperFollowsThePlantTail) {
+  const physics::Plant plant(physics::default_plant_params());
+  std::vector<physics::SweepSample> samples = plant_sweeps(11);
+  physics::SweepPlan far;
+  far.distal_m = {0.16, 0.22, 0.30};
+  far.lateral_max_m = 0.6;
+  far.lateral_step_m = 0.005;
+  far.repeats = 3;
+  std::mt19937_64 rng(13);
+  for (const auto& s : physics::generate_sweeps(plant, far, rng)) {
+    if (s.lateral_m > 0.30 + 1e-9) samples.push_back(s);
+  }
+  const model::EmpiricalSignalModel held = model::fit_empirical_model(plant_sweeps(11));
+  const model::EmpiricalSignalModel emp = model::fit_empirical_model(samples);
+  EXPECT_FALSE(held.far_field().has_value());
+  ASSERT_TRUE(emp.far_field().has_value());
+  const physics::PlantTruth idle = plant.truth({0.0, 0.0, 0.0}, {1.0, 0.0, -0.22});
+  EXPECT_NEAR(emp.far_field()->current_a, idle.input_current_a, 0.001) << emp.far_field()->current_a;
+  // Mean of clipped noisy samples at 0 V: a little above 0.
+  EXPECT_LT(emp.far_field()->voltage_v, 0.2) << emp.far_field()->voltage_v;
+  for (SignalKind k : {SignalKind::kInputCurrent, SignalKind::kRectifiedVoltage}) {
+    for (double h : {0.16, 0.2, 0.22, 0.3}) {
+      // Inside the fit range: unchanged.
+      EXPECT_EQ(emp.expected(k, 0.25, h), held.expected(k, 0.25, h));
+      const double edge = emp.expected(k, 0.30, h);
+      EXPECT_NEAR(emp.expected(k, 0.3001, h), edge, 0.01 * std::max(edge, 0.01)) << "h=" << h;
+      const double floor = k == SignalKind::kInputCurrent ? emp.far_field()->current_a : emp.far_field()->voltage_v;
+      for (double r : {0.45, 0.6, 1.1, 3.0}) EXPECT_NEAR(emp.expected(k, r, h), floor, 1e-12) << "r=" << r;
+      EXPECT_EQ(emp.fourier_value(k, 0.7, h), emp.expected(k, 0.7, h));
+    }
+  }
+  // The tail against the plant: the held model is off by the 0.30 m coupling, the taper is not.
+  double held_err = 0, taper_err = 0;
+  for (double r = 0.31; r <= 0.45; r += 0.01) {
+    const double truth = plant.truth({0.0, 0.0, 0.0}, {r, 0.0, -0.22}).rectified_voltage_v;
+    held_err += std::abs(held.expected(SignalKind::kRectifiedVoltage, r, 0.22) - truth);
+    taper_err += std::abs(emp.expected(SignalKind::kRectifiedVoltage, r, 0.22) - truth);
+  }
+  EXPECT_LT(taper_err, 0.3 * held_err) << "taper " << taper_err << " held " << held_err;
+  const std::string path = temp_path("far.yaml");
+  emp.save_yaml(path);
+  const model::EmpiricalSignalModel back = model::EmpiricalSignalModel::load_yaml(path);
+  ASSERT_TRUE(back.far_field().has_value());
+  EXPECT_NEAR(back.far_field()->current_a, emp.far_field()->current_a, 1e-9);
+  for (double r : {0.31, 0.33, 0.36, 0.5}) {
+    EXPECT_NEAR(back.expected(SignalKind::kRectifiedVoltage, r, 0.2), emp.expected(SignalKind::kRectifiedVoltage, r, 0.2), 1e-6);
+    EXPECT_NEAR(back.expected(SignalKind::kInputCurrent, r, 0.2), emp.expected(SignalKind::kInputCurrent, r, 0.2), 1e-8);
+  }
+}
+
 TEST(EmpiricalModel, YamlRoundTrip) {
   const model::EmpiricalSignalModel emp = model::fit_empirical_model(plant_sweeps(11), 0.30, "unit test");
   const std::string path = temp_path("emp.yaml");

@@ -1,10 +1,11 @@
 # ipt empirical misalignment model: eq. 15 z(r) = a0 + a1 cos(w r + b1) + a2 cos(2 w r + b2)
 # per distal plane; current in A, voltage in V, phases in rad, w in rad/m, rmse = fit residual.
-# Beyond fit_lateral_max_m the value at fit_lateral_max_m is held; between planes, cubic in h;
+# Beyond fit_lateral_max_m: a quadratic taper to far_field when given, else the edge value held;
+# between planes, cubic in h;
 # outside the planes, the nearest plane. See components/physics/include/ipt/model/empirical_model.hpp
 format: ipt-empirical-model/1
 fit_lateral_max_m: 0.3
-source: fitted from sweeps_fit.csv (default plant, seed 1, 5 repeats)
+source: fitted from sweeps_fit.csv (default plant, seed 1, 5 repeats; far tail seed 3)
 planes:
   - distal_m: 0.16
     repeats: 5
@@ -38,3 +39,4 @@ planes:
     repeats: 5
     current: {a0: 0.06085118029, a1: 0.03980691255, b1: -0.0807576016, a2: 0.006995137304, b2: 0.1217736434, w_rad_m: 8.353480216, rmse: 0.001375924091}
     voltage: {a0: 5.597680062, a1: 9.393184904, b1: -0.04852157108, a2: 1.152401629, b2: 0.08871992533, w_rad_m: 6.264347164, rmse: 0.1380583561}
+far_field: {current_a: 0.03002531694, voltage_v: 0.1250458871}

@@ -62,8 +62,11 @@ physics::FourierTerms read_terms(const YAML::Node& node, const std::string& wher
 }  // namespace
 
 EmpiricalSignalModel::EmpiricalSignalModel(std::vector<EmpiricalPlane> planes, double fit_lateral_max_m,
-                                           std::string source)
-    : planes_(std::move(planes)), fit_lateral_max_m_(fit_lateral_max_m), source_(std::move(source)) {
+                                           std::string source, std::optional<FarField> far_field)
+    : planes_(std::move(planes)),
+      fit_lateral_max_m_(fit_lateral_max_m),
+      source_(std::move(source)),
+      far_field_(far_field) {
   if (planes_.empty()) throw std::invalid_argument("EmpiricalSignalModel: no planes");
   if (!(fit_lateral_max_m_ > kTableStepM)) {
     throw std::invalid_argument("EmpiricalSignalModel: fit_lateral_max_m must be > 0.5 mm");
@@ -88,6 +91,38 @@ EmpiricalSignalModel::EmpiricalSignalModel(std::vector<EmpiricalPlane> planes, d
       table_voltage_.push_back(plane_fourier(p.voltage, r, fit_lateral_max_m_));
     }
   }
+  if (far_field_) {
+    if (!(far_field_->current_a >= 0.0) || !(far_field_->voltage_v >= 0.0)) {
+      throw std::invalid_argument("EmpiricalSignalModel: far_field values must be >= 0");
+    }
+    // Taper width from the fit's own slope over its last centimetre: a quadratic that leaves the
+    // edge with that slope reaches the floor after w = 2 (edge - floor) / -slope.
+    const int back = std::min(samples_ - 1, static_cast<int>(std::lround(0.01 * inv_step_)));
+    const double span = back * step;
+    auto width = [&](const std::vector<double>& tab, std::size_t k, double floor) {
+      const double* t = tab.data() + k * static_cast<std::size_t>(samples_);
+      const double edge = t[samples_ - 1], d = edge - floor;
+      const double slope = back > 0 ? (edge - t[samples_ - 1 - back]) / span : 0.0;
+      double w = kTaperMinM;
+      if (d * slope < 0.0) w = 2.0 * std::abs(d) / std::abs(slope);
+      return std::clamp(w, kTaperMinM, kTaperMaxM);
+    };
+    for (std::size_t k = 0; k < planes_.size(); ++k) {
+      taper_current_m_.push_back(width(table_current_, k, far_field_->current_a));
+      taper_voltage_m_.push_back(width(table_voltage_, k, far_field_->voltage_v));
+    }
+  }
+}
+
+double EmpiricalSignalModel::tail(SignalKind kind, int k, double lateral_m) const {
+  const bool current = kind == SignalKind::kInputCurrent;
+  const double floor = current ? far_field_->current_a : far_field_->voltage_v;
+  const double w = (current ? taper_current_m_ : taper_voltage_m_)[static_cast<std::size_t>(k)];
+  const double edge =
+      (current ? table_current_ : table_voltage_)[static_cast<std::size_t>(k) * samples_ + samples_ - 1];
+  const double x = (lateral_m - fit_lateral_max_m_) / w;
+  const double q = x >= 1.0 ? 0.0 : (1.0 - x) * (1.0 - x);
+  return clip0(floor + (edge - floor) * q);
 }
 
 template <typename PlaneFn>
@@ -119,6 +154,9 @@ double EmpiricalSignalModel::blend(double lateral_m, double distal_m, PlaneFn fn
 }
 
 double EmpiricalSignalModel::expected(SignalKind kind, double lateral_m, double distal_m) const {
+  if (far_field_ && lateral_m > fit_lateral_max_m_) {
+    return blend(lateral_m, distal_m, [&](int k, double r) { return tail(kind, k, r); });
+  }
   const double* tab = kind == SignalKind::kInputCurrent ? table_current_.data() : table_voltage_.data();
   const double fr = std::clamp(lateral_m, 0.0, fit_lateral_max_m_) * inv_step_;
   const int i = std::min(static_cast<int>(fr), samples_ - 2);
@@ -131,6 +169,7 @@ double EmpiricalSignalModel::expected(SignalKind kind, double lateral_m, double 
 }
 
 double EmpiricalSignalModel::fourier_value(SignalKind kind, double lateral_m, double distal_m) const {
+  if (far_field_ && lateral_m > fit_lateral_max_m_) return expected(kind, lateral_m, distal_m);
   return blend(lateral_m, distal_m, [&](int k, double r) {
     const physics::FourierTerms& terms =
         kind == SignalKind::kInputCurrent ? planes_[k].current : planes_[k].voltage;
@@ -153,7 +192,8 @@ void EmpiricalSignalModel::save_yaml(const std::string& path) const {
   out << YAML::Comment(
       "ipt empirical misalignment model: eq. 15 z(r) = a0 + a1 cos(w r + b1) + a2 cos(2 w r + b2)\n"
       "per distal plane; current in A, voltage in V, phases in rad, w in rad/m, rmse = fit residual.\n"
-      "Beyond fit_lateral_max_m the value at fit_lateral_max_m is held; between planes, cubic in h;\n"
+      "Beyond fit_lateral_max_m: a quadratic taper to far_field when given, else the edge value held;\n"
+      "between planes, cubic in h;\n"
       "outside the planes, the nearest plane. See components/physics/include/ipt/model/empirical_model.hpp");
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << kFormat;
@@ -168,7 +208,14 @@ void EmpiricalSignalModel::save_yaml(const std::string& path) const {
     emit_terms(out, "voltage", p.voltage, p.voltage_rmse_v);
     out << YAML::EndMap;
   }
-  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::EndSeq;
+  if (far_field_) {
+    out << YAML::Key << "far_field" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "current_a" << YAML::Value << far_field_->current_a;
+    out << YAML::Key << "voltage_v" << YAML::Value << far_field_->voltage_v;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
   std::ofstream f(path);
   if (!f) throw std::runtime_error("cannot write empirical model '" + path + "'");
   f << out.c_str() << "\n";
@@ -204,8 +251,14 @@ EmpiricalSignalModel EmpiricalSignalModel::load_yaml(const std::string& path) {
     out.push_back(p);
   }
   const std::string source = root["source"] ? root["source"].as<std::string>() : "";
+  std::optional<FarField> far;
+  if (const YAML::Node ff = root["far_field"]) {
+    if (!ff.IsMap()) throw std::runtime_error(path + ": key 'far_field' must be a map");
+    far = FarField{need_double(ff["current_a"], "far_field.current_a", path),
+                   need_double(ff["voltage_v"], "far_field.voltage_v", path)};
+  }
   try {
-    return EmpiricalSignalModel(std::move(out), r_max, source);
+    return EmpiricalSignalModel(std::move(out), r_max, source, far);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
@@ -214,7 +267,28 @@ EmpiricalSignalModel EmpiricalSignalModel::load_yaml(const std::string& path) {
 EmpiricalSignalModel fit_empirical_model(const std::vector<physics::SweepSample>& samples,
                                          double fit_lateral_max_m, const std::string& source) {
   std::vector<EmpiricalPlane> planes;
-  for (const physics::SweepPlane& sp : physics::average_sweeps(samples)) {
+  const std::vector<physics::SweepPlane> averaged = physics::average_sweeps(samples);
+  double reach = 0.0;
+  for (const physics::SweepPlane& sp : averaged) {
+    if (!sp.lateral_m.empty()) reach = std::max(reach, sp.lateral_m.back());
+  }
+  std::optional<FarField> far;
+  if (reach >= fit_lateral_max_m + kFarFieldSpanM - 1e-9) {
+    // Outer half of the tail: past where the coupling collapses, the signal is its floor.
+    const double from = 0.5 * (fit_lateral_max_m + reach);
+    double sc = 0.0, sv = 0.0;
+    int n = 0;
+    for (const physics::SweepPlane& sp : averaged) {
+      for (std::size_t i = 0; i < sp.lateral_m.size(); ++i) {
+        if (sp.lateral_m[i] < from - 1e-9) continue;
+        sc += sp.input_current_a[i];
+        sv += sp.rectified_voltage_v[i];
+        ++n;
+      }
+    }
+    far = FarField{clip0(sc / n), clip0(sv / n)};
+  }
+  for (const physics::SweepPlane& sp : averaged) {
     std::vector<double> r, cur, vol;
     for (std::size_t i = 0; i < sp.lateral_m.size(); ++i) {
       if (sp.lateral_m[i] > fit_lateral_max_m + 1e-9) continue;
@@ -237,7 +311,7 @@ EmpiricalSignalModel fit_empirical_model(const std::vector<physics::SweepSample>
     p.voltage_rmse_v = fv.rmse;
     planes.push_back(p);
   }
-  return EmpiricalSignalModel(std::move(planes), fit_lateral_max_m, source);
+  return EmpiricalSignalModel(std::move(planes), fit_lateral_max_m, source, far);
 }
 
 }  // namespace ipt::model

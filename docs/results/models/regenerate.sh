@@ -14,7 +14,11 @@ cd "$root"
 # Section 3.1 of the paper: 16..30 cm in 2 cm steps, 1 mm resolution over 0..30 cm, repeats averaged.
 "$tool" sweep --out "$work/sweeps_fit.csv" --repeats 5 --seed 1
 "$tool" sweep --out "$work/sweeps_eval.csv" --repeats 5 --seed 2
-"$tool" fit --sweeps "$work/sweeps_fit.csv" --label "default plant, seed 1, 5 repeats" \
+# The far tail (0.30-0.60 m, 5 mm, seed 3) on its own stream, appended to the fit sweeps: the fit
+# still uses 0..30 cm only; the tail gives the far-field floor the model tapers to past 30 cm.
+"$tool" sweep --out "$work/sweeps_far.csv" --repeats 5 --seed 3 --lateral-max 0.6 --lateral-step 0.005
+awk -F, '/^#/ || /^distal_m/ {next} $2 > 0.3 + 1e-9' "$work/sweeps_far.csv" >> "$work/sweeps_fit.csv"
+"$tool" fit --sweeps "$work/sweeps_fit.csv" --label "default plant, seed 1, 5 repeats; far tail seed 3" \
   --out components/physics/data/empirical_default.yaml
 "$tool" report --sweeps "$work/sweeps_eval.csv" --label "default plant, seed 2, 5 repeats" \
   --empirical components/physics/data/empirical_default.yaml --out-dir docs/results/models

@@ -43,7 +43,18 @@ std::string MismatchedModel::name() const {
 ModelInfo build_filter_model(const Scenario& sc, std::uint64_t seed) {
   const physics::Plant plant(sc.plant);
   Rng rng(derive_seed(seed, 0x5EED5));
-  const std::vector<physics::SweepSample> sweeps = physics::generate_sweeps(plant, sc.sweeps, rng);
+  std::vector<physics::SweepSample> sweeps = physics::generate_sweeps(plant, sc.sweeps, rng);
+  if (sc.far_field_sweep_m > sc.sweeps.lateral_max_m) {
+    // The far tail, on its own noise stream so that the fitted planes stay those of the paper's
+    // 0-30 cm sweeps: the model tapers to the floor it measures there instead of holding 30 cm.
+    physics::SweepPlan far = sc.sweeps;
+    far.lateral_max_m = sc.far_field_sweep_m;
+    far.lateral_step_m = 0.005;
+    Rng far_rng(derive_seed(seed, 0x5EED6));
+    for (const physics::SweepSample& s : physics::generate_sweeps(plant, far, far_rng)) {
+      if (s.lateral_m > sc.sweeps.lateral_max_m + 1e-9) sweeps.push_back(s);
+    }
+  }
   auto fitted = std::make_shared<const model::EmpiricalSignalModel>(
       model::fit_empirical_model(sweeps, model::EmpiricalSignalModel::kDefaultFitLateralMaxM,
                                  "ipt-bench sweeps of scenario " + sc.name));

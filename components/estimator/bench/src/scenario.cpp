@@ -48,6 +48,9 @@ config::Schema scenario_schema() {
   s.add_double("model.sweep_step_m", 0.001, 0.0002, 0.01, "m", "Lateral step of the sweeps");
   s.add_double_list("model.sweep_distal_m", {0.16, 0.18, 0.20, 0.22, 0.24, 0.26, 0.28, 0.30}, 1,
                     64, 0.05, 1.0, "m", "Distal planes swept to fit the empirical model (eq. 15)");
+  s.add_double("model.far_field_sweep_m", 0.6, 0.0, 1.5, "m",
+               "Also sweep from the fit range (0.30 m) out to here, 5 mm steps, and let the model taper "
+               "to the far-field floor measured there; 0 = no tail, the model holds its 0.30 m value");
   s.add_double("filter.distal_uncertainty_m", 0.03, 0.0, 0.2, "m",
                "Half-width of the h prior of the 3D filters when distal_range_m is not set");
   s.include("", physics::plant_schema());
@@ -101,6 +104,7 @@ Scenario scenario_from_config(const config::Config& cfg, const std::string& fall
   sc.sweeps.repeats = static_cast<int>(cfg.get_int("model.sweep_repeats"));
   sc.sweeps.lateral_step_m = cfg.get_double("model.sweep_step_m");
   sc.sweeps.distal_m = cfg.get_double_list("model.sweep_distal_m");
+  sc.far_field_sweep_m = cfg.get_double("model.far_field_sweep_m");
   sc.distal_uncertainty_m = cfg.get_double("filter.distal_uncertainty_m");
   sc.plant = physics::plant_params_from_config(cfg);
   sc.sim.current_noise_a = sc.plant.current_noise_a;

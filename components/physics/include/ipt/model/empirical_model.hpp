@@ -3,11 +3,16 @@
 //
 // Behaviour, stated once:
 //  - within a plane: z(r) of eq. 15 for 0 <= r <= fit_lateral_max_m (0.30 m, the fitted range).
-//  - beyond fit_lateral_max_m: the value at fit_lateral_max_m, held constant. The fit says nothing
-//    there; holding its edge value keeps the model continuous, and at 0.30 m the coupling has
-//    already collapsed to the far-field floor the sweeps measured (V_Rout ~ 0 behind the diodes,
-//    I_in ~ the inverter's idle current), which is what the particle filter (r up to ~1.1 m) needs.
-//    A Fourier series continued past its data would oscillate instead.
+//  - beyond fit_lateral_max_m, without a far field (old files): the value at fit_lateral_max_m,
+//    held constant. A Fourier series continued past its data would oscillate instead.
+//  - beyond fit_lateral_max_m, with a far field (the signal with no coupling: V_Rout 0 behind the
+//    diodes, I_in the inverter's idle draw): a quadratic taper from the edge value to the floor,
+//    z = floor + (edge - floor) (1 - (r - r_fit) / w)^2 for r - r_fit < w, the floor beyond. w is
+//    set per plane and signal so that the slope at the edge matches the fit's slope over its last
+//    centimetre (continuous value and slope), clamped to [kTaperMinM, kTaperMaxM]. At 0.30 m the
+//    coupling has not yet collapsed (at 19.75 cm V_Rout is still ~2 V, I_in ~34 mA against 30 mA
+//    idle); holding it would tell the particle filter (r up to ~1.1 m) that the far field still
+//    carries the 0.30 m signal.
 //  - results are clipped at 0: neither signal can be negative.
 //  - between planes: cubic Hermite interpolation in h of the planes' values at r, slopes from
 //    the neighbouring planes (Catmull-Rom; linear with only two planes), clipped at 0. A straight
@@ -27,8 +32,10 @@
 //       repeats: 5
 //       current: {a0: ..., a1: ..., b1: ..., a2: ..., b2: ..., w_rad_m: ..., rmse: ...}  # A, rad
 //       voltage: {a0: ..., a1: ..., b1: ..., a2: ..., b2: ..., w_rad_m: ..., rmse: ...}  # V, rad
+//   far_field: {current_a: ..., voltage_v: ...}   # optional; absent = hold the edge value
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,14 +54,23 @@ struct EmpiricalPlane {
   double voltage_rmse_v{0.0};
 };
 
+// The signals with no coupling, far beyond the fit range.
+struct FarField {
+  double current_a{0.0};
+  double voltage_v{0.0};
+};
+
 class EmpiricalSignalModel : public SignalModel {
  public:
   static constexpr double kDefaultFitLateralMaxM = 0.30;
+  static constexpr double kTaperMinM = 0.01;
+  static constexpr double kTaperMaxM = 0.10;
 
   // Planes are sorted by distal_m; throws std::invalid_argument if empty or two share a distal.
   explicit EmpiricalSignalModel(std::vector<EmpiricalPlane> planes,
                                 double fit_lateral_max_m = kDefaultFitLateralMaxM,
-                                std::string source = "");
+                                std::string source = "",
+                                std::optional<FarField> far_field = std::nullopt);
 
   double expected(SignalKind kind, double lateral_m, double distal_m) const override;
   void valid_distal_range(double& lo_m, double& hi_m) const override;
@@ -66,6 +82,7 @@ class EmpiricalSignalModel : public SignalModel {
   const std::vector<EmpiricalPlane>& planes() const { return planes_; }
   double fit_lateral_max_m() const { return fit_lateral_max_m_; }
   const std::string& source() const { return source_; }
+  const std::optional<FarField>& far_field() const { return far_field_; }
 
   // Throws std::runtime_error naming the file and the offending key.
   static EmpiricalSignalModel load_yaml(const std::string& path);
@@ -74,6 +91,8 @@ class EmpiricalSignalModel : public SignalModel {
  private:
   template <typename PlaneFn>
   double blend(double lateral_m, double distal_m, PlaneFn fn) const;
+  // Plane k beyond the fit range (far field set).
+  double tail(SignalKind kind, int k, double lateral_m) const;
 
   std::vector<EmpiricalPlane> planes_;
   std::vector<double> distal_;  // planes_[k].distal_m, for the search
@@ -83,10 +102,17 @@ class EmpiricalSignalModel : public SignalModel {
   int samples_{0};
   std::vector<double> table_current_;  // per plane, samples_ values
   std::vector<double> table_voltage_;
+  std::optional<FarField> far_field_;
+  std::vector<double> taper_current_m_;  // per plane: taper width w
+  std::vector<double> taper_voltage_m_;
 };
 
 // Averages the sweeps' repeats per plane and fits eq. 15 to I_in and V_Rout over
 // 0 <= r <= fit_lateral_max_m. Throws std::invalid_argument if a plane has fewer than 6 points.
+// When the sweeps reach at least kFarFieldSpanM past the fit range, the far field is the mean of
+// the (averaged) samples in the outer half of that tail, over every plane, clipped at 0; otherwise
+// the model has no far field and holds its edge value.
+constexpr double kFarFieldSpanM = 0.10;
 EmpiricalSignalModel fit_empirical_model(const std::vector<physics::SweepSample>& samples,
                                          double fit_lateral_max_m = EmpiricalSignalModel::kDefaultFitLateralMaxM,
                                          const std::string& source = "");

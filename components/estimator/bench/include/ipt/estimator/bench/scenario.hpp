@@ -34,6 +34,7 @@ struct Scenario {
   double model_distal_error_m{0.0};
   double distal_uncertainty_m{0.03};
   physics::SweepPlan sweeps;
+  double far_field_sweep_m{0.6};  // > sweeps.lateral_max_m: far tail swept for the model's floor
   physics::PlantParams plant;
 };
 
