@@ -12,7 +12,10 @@
 
 int main(int argc, char** argv) {
   using namespace ipt::estimator::bench;
-  ipt::cli::Program prog("ipt-bench", "Alignment and compute benchmarks of the estimator");
+  // The scenario file carries the physics of a run; the config only says how the tool reports.
+  ipt::config::Schema schema;
+  schema.add_bool("progress", true, "Print per-variant progress of `align` on stderr");
+  ipt::cli::Program prog("ipt-bench", "Alignment and compute benchmarks of the estimator", &schema);
   CLI::App& app = prog.app();
   app.require_subcommand(1);
   std::string scenario_path;
@@ -20,7 +23,7 @@ int main(int argc, char** argv) {
   std::string variants = "sis2d_i,sis2d_v,sis2d_c,sir2d_i,sir2d_v,sis3d_i,sis3d_v,ours";
   bool json = false;
   CLI::App* a = app.add_subcommand("align", "Seeded alignment trials on the plant simulator");
-  a->add_option("--scenario", scenario_path, "Scenario YAML")->required()->check(CLI::ExistingFile);
+  a->add_option("--scenario", scenario_path, "Scenario YAML (required)")->check(CLI::ExistingFile);
   a->add_option("--trials", align.trials, "Trials per variant")->check(CLI::Range(1, 1000000));
   a->add_option("--seed", align.seed, "Seed of the whole run (printed)");
   a->add_option("--variants", variants, "Comma-separated variant names");
@@ -36,8 +39,13 @@ int main(int argc, char** argv) {
   u->add_option("--seconds", seconds, "Measuring time per figure")->check(CLI::Range(0.01, 60.0));
   u->add_option("--model", model_spec, "Signal model spec (ipt::model factory)");
 
-  return prog.run(argc, argv, [&](const ipt::cli::Context&) {
+  return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
     if (*a) {
+      if (scenario_path.empty()) {
+        std::cerr << "ipt-bench align: --scenario FILE.yaml is required "
+                     "(see components/estimator/bench/scenarios/)\n";
+        return ipt::cli::kExitUsage;
+      }
       const Scenario scenario = load_scenario(scenario_path);
       align.variants.clear();
       std::stringstream ss(variants);
@@ -52,9 +60,11 @@ int main(int argc, char** argv) {
         }
         align.variants.push_back(v);
       }
-      align.progress = [](const std::string& v, int done, int total) {
-        std::cerr << "ipt-bench align: " << v << " " << done << "/" << total << "\n";
-      };
+      if (ctx.config.get_bool("progress")) {
+        align.progress = [](const std::string& v, int done, int total) {
+          std::cerr << "ipt-bench align: " << v << " " << done << "/" << total << "\n";
+        };
+      }
       std::cerr << "ipt-bench align: scenario " << scenario.name << ", seed " << align.seed << ", "
                 << align.trials << " trials per variant\n";
       const auto stats = run_align(scenario, align);
