@@ -1,6 +1,11 @@
 # Everything simulated on one machine: the main job of deploy/sim-mission.sh.
-#   build/bin/ipt-launch deploy/sim-local.yaml [--domain N]
+#   mkdir -p /tmp/ipt-sim && build/bin/ipt-launch deploy/sim-local.yaml [--domain N]
 # then drive it with: build/bin/ipt-missionctl recharge --truth 0.55,0.30
+# Writable files (node store, modem pty link, bridge custody store, archive) go to $IPT_RUN_DIR
+# (default /tmp/ipt-sim, which must exist); deploy/run-sim-mission.sh and the system tests
+# (tests/system/lib.sh) make a fresh one per run, so parallel runs never share a node or a pty.
+# The node sim's hidden pose (plant.receiver_*) must equal the sensor twin's (the bridge's V_Rout
+# reports become the mission's charging power): move both, as run-sim-mission.sh --receiver does.
 # Each component is its own process talking over DDS; swap one for its real twin by editing its
 # config (driver: grbl / hwmon) or by starting it on another host (see deploy/field manifests).
 version: 1
@@ -24,3 +29,25 @@ components:
   - name: mission
     executable: ipt-mission
     config: configs/mission.yaml
+    args: [--set, collect.bridge=true]   # the bridge below is deployed: collect node data after charging
+  # Fleet side: keeps every node reading once (SQLite) and acknowledges it end to end.
+  - name: node-archive
+    executable: ipt-node-archive
+    config: configs/node-archive.yaml
+    args: [--set, "archive.path=${IPT_RUN_DIR:-/tmp/ipt-sim}/node-archive.sqlite"]
+  # The buried node: battery, stored soil readings, lossy duty-cycled radio behind a serial modem
+  # pty (it creates the pty and the symlink); charged by the IPT plant at the gantry's pose.
+  - name: node
+    executable: ipt-node-sim
+    config: configs/node-sim-local.yaml
+    args: [--set, "store.path=${IPT_RUN_DIR:-/tmp/ipt-sim}/node-1.store",
+           --set, "transport.serial_link=${IPT_RUN_DIR:-/tmp/ipt-sim}/lora-modem"]
+  # Gateway: node frames from the modem pty to DDS. Started after the node; it keeps retrying to
+  # open the port until the node's pty link exists (and re-opens it if it closes), so the start
+  # order is not critical.
+  - name: bridge
+    executable: ipt-bridge
+    config: configs/bridge-serial.yaml
+    args: [--set, "store.path=${IPT_RUN_DIR:-/tmp/ipt-sim}/bridge.sqlite",
+           --set, "transport.serial_port=${IPT_RUN_DIR:-/tmp/ipt-sim}/lora-modem",
+           --set, dds.republish_s=3]

@@ -8,7 +8,8 @@ start_actuator() {
     --domain "$SYS_DOMAIN" --set sim.speed_up=3
 }
 sys_launch "$SYS_ROOT/deploy/sim-local.yaml" --exclude actuator \
-  --arg sensor=--set --arg sensor=plant.receiver_x_m=0.15 --arg sensor=--set --arg sensor=plant.receiver_y_m=0.7
+  --arg sensor=--set --arg sensor=plant.receiver_x_m=0.15 --arg sensor=--set --arg sensor=plant.receiver_y_m=0.7 \
+  --arg node=--set --arg node=plant.receiver_x_m=0.15 --arg node=--set --arg node=plant.receiver_y_m=0.7
 start_actuator
 sys_mission_bg recharge --timeout 90
 if sys_wait_output 60 'ALIGNING +moves +[1-9]'; then

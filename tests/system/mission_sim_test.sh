@@ -7,6 +7,7 @@ sys_init "${SYS_TEST_NAME:-mission_sim}" "$3"
 rx=0.62; ry=0.27
 sys_launch "$SYS_ROOT/deploy/sim-local.yaml" \
   --arg sensor=--set --arg sensor=plant.receiver_x_m=$rx --arg sensor=--set --arg sensor=plant.receiver_y_m=$ry \
+  --arg node=--set --arg node=plant.receiver_x_m=$rx --arg node=--set --arg node=plant.receiver_y_m=$ry \
   ${SYS_EXTRA_LAUNCH_ARGS:-}
 sys_mission recharge --truth $rx,$ry --energy 20 --timeout 120
 sys_check "mission DONE (exit $SYS_RC, phase $(json_str phase): $(json_str error_text))" [ "$(json_str phase)" = DONE ]
