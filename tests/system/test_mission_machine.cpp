@@ -260,13 +260,15 @@ TEST(MissionCollect, WithABridgeTheNodeDataIsCollectedAndAcked) {
   conv.mission_id = m.status().mission_id;
   conv.run_state = RunState::kConverged;
   m.on_estimate(conv, t);
+  ASSERT_EQ(m.phase(), Phase::kCharging);
+  m.on_node_data("node-1", 1, 16, 16, t);  // the node uploads as soon as it has power
+  m.on_node_data("node-9", 7, 16, 16, t);  // another node's data is not this mission's
   for (int i = 0; i < 40 && m.phase() == Phase::kCharging; ++i) live();
   ASSERT_EQ(m.phase(), Phase::kCollecting);
-  m.on_node_data("node-1", 1, 16, 16, t);
   m.on_node_data("node-1", 1, 16, 16, t);  // duplicate chunk: acked again, counted once
   m.on_node_data("node-1", 2, 4, 20, t);
   EXPECT_EQ(m.status().records_collected, 20u);
-  EXPECT_EQ(out.acks, (std::vector<std::uint32_t>{1, 1, 2}));
+  EXPECT_EQ(out.acks, (std::vector<std::uint32_t>{1, 1, 2}));  // node-9's chunk 7 not acked
   m.on_node_status("node-1", 0, t);
   EXPECT_EQ(m.phase(), Phase::kDone);
   EXPECT_EQ(m.status().result, "aligned+charged+collected");

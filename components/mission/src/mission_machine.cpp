@@ -295,7 +295,9 @@ void MissionMachine::on_node_status(const std::string& node_id, std::uint32_t st
 
 void MissionMachine::on_node_data(const std::string& node_id, std::uint32_t chunk_id, std::uint32_t records,
                                   std::uint32_t last_record_id, double now_s) {
-  if (!running() || node_id != status_.node_id || status_.phase != Phase::kCollecting) return;
+  // A powered node uploads as soon as the transmitter's field reaches it, which is often during
+  // alignment or charging: every chunk of this mission's node counts, whatever the phase.
+  if (!running() || node_id != status_.node_id) return;
   node_heard_s_ = now_s;
   out_.node_data_ack(node_id, chunk_id, last_record_id);  // re-acked on duplicates: acks are idempotent
   if (std::find(chunks_seen_.begin(), chunks_seen_.end(), chunk_id) != chunks_seen_.end()) return;
