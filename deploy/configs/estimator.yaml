@@ -44,9 +44,11 @@ planner:
   # mls: aligned when the best particle is this close [m] range [0.0005, 0.1] m
   mls_stop_m: 0.005
   # Information planners: score per metre of travel (entropy: nats/m; expected_moves: moves/m) [1/m] range [0, 100] 1/m
-  path_cost_per_m: 2
+  path_cost_per_m: 3
+  # entropy: nats credited per unit chance that a move ends aligned (0 = pure information) range [0, 100]
+  align_bonus: 1
   # Information planners: posterior mass radius of the stopping rule [m] range [0.0005, 0.05] m
-  stop_radius_m: 0.005
+  stop_radius_m: 0.007
   # Information planners: mass within stop_radius_m that stops range [0.1, 0.999]
   stop_mass: 0.9
 noise:

@@ -20,14 +20,21 @@ double truth_current(const Pose2& gantry, const Pose2& rx) {
   return AnalyticModel().expected(SignalKind::kInputCurrent, distance_m(gantry, rx), kH);
 }
 
+// "entropy_bonus": the entropy planner as ipt-bench's ours_i uses it (path cost 3, a 1-nat
+// bonus for ending aligned, 7 mm stop radius).
 SessionConfig ours(const std::string& planner) {
   SessionConfig c;
   c.filter.distal_m = kH;
   c.filter.resampling = ResamplingPolicy::kEss;
   c.filter.move = MoveStep::kMetropolis;
   c.filter.init = InitLayout::kLowDiscrepancy;
-  c.planner.kind = planner;
+  c.planner.kind = planner == "entropy_bonus" ? "entropy" : planner;
   c.planner.path_cost_per_m = planner == "entropy" ? 2.0 : 0.5;
+  if (planner == "entropy_bonus") {
+    c.planner.path_cost_per_m = 3.0;
+    c.planner.align_bonus = 1.0;
+    c.planner.stop_radius_m = 0.007;
+  }
   c.fuse_on_move = true;
   c.current_sigma_a = 0.002;
   c.on_move_current_sigma_a = 0.004;
@@ -139,11 +146,14 @@ TEST_P(InfoPlanners, RefinesToConcentratedMode) {
   EXPECT_LT(distance_m(d.target, rx), 0.003);
 }
 
-INSTANTIATE_TEST_SUITE_P(Both, InfoPlanners, ::testing::Values("entropy", "expected_moves"));
+INSTANTIATE_TEST_SUITE_P(Both, InfoPlanners, ::testing::Values("entropy", "expected_moves", "entropy_bonus"));
 
 TEST(Planner, RejectsUnknownKind) {
   PlannerConfig c;
   c.kind = "teleport";
+  EXPECT_THROW(make_planner(c), std::invalid_argument);
+  c.kind = "entropy";
+  c.align_bonus = -1.0;
   EXPECT_THROW(make_planner(c), std::invalid_argument);
 }
 

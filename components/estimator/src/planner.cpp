@@ -43,6 +43,7 @@ void validate(const PlannerConfig& c) {
   if (!(c.exploit_mass >= 0.0 && c.exploit_mass <= 1.0)) {
     reject("exploit_mass", c.exploit_mass, "in [0, 1]");
   }
+  if (!(c.align_bonus >= 0.0)) reject("align_bonus", c.align_bonus, ">= 0");
   if (!(c.info_temper > 0.0 && c.info_temper <= 1.0)) {
     reject("info_temper", c.info_temper, "in (0, 1]");
   }
@@ -329,6 +330,19 @@ class InfoPlanner final : public Planner {
           if (q > 0.0) h -= q * std::log(q);
         }
         expected_entropy += hs.weight[j] * h;
+        if (config_.align_bonus > 0.0) {
+          // Chance that this move ends within success_radius_m of the truth j, with j told apart
+          // from the hypotheses away from the candidate (a move that ends aligned saves the rest).
+          const double dxj = hs.pos[j].x_m - to.x_m, dyj = hs.pos[j].y_m - to.y_m;
+          if (dxj * dxj + dyj * dyj <= succ2) {
+            double near = 0.0;
+            for (std::size_t i = 0; i < m; ++i) {
+              const double dx = hs.pos[i].x_m - to.x_m, dy = hs.pos[i].y_m - to.y_m;
+              if (dx * dx + dy * dy <= succ2) near += post_[i];
+            }
+            p1 += hs.weight[j] * near / total;
+          }
+        }
         continue;
       }
       // Confusion: the share of the predicted posterior that stays near the truth j (1 when j
@@ -369,7 +383,7 @@ class InfoPlanner final : public Planner {
     }
     if (entropy_) {
       moves_out = 0.0;
-      return expected_entropy + config_.path_cost_per_m * length;
+      return expected_entropy + config_.path_cost_per_m * length - config_.align_bonus * p1;
     }
     const double moves = 1.0 + (1.0 - p1) * (2.0 - p2);
     moves_out = moves;

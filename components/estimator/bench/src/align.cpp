@@ -174,9 +174,18 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
   distal_prior(sc, info, c.filter.distal_lo_m, c.filter.distal_hi_m);
   c.fuse_on_move = it->second != 5;
   c.planner.kind = it->second == 4 ? "mls" : it->second == 6 ? "expected_moves" : "entropy";
-  // Entropy is in nats: 2 per metre keeps paths short without giving up a move's worth of
-  // information (tuned on nominal, seed 1; see docs/results/alignment.md).
-  c.planner.path_cost_per_m = it->second == 6 ? 0.5 : 2.0;
+  // Entropy is in nats: 3 per metre keeps paths short without giving up a move's worth of
+  // information; a bonus of 1 nat for the chance of ending aligned makes the entropy planner end
+  // its moves on a probable mode rather than beside it; a 7 mm stop radius (90 % of the mass)
+  // saves most final refinements and keeps p99 under 1 cm (all tuned on nominal, seed 1, 300-500
+  // trials; see docs/results/alignment.md).
+  if (it->second == 6) {
+    c.planner.path_cost_per_m = 0.5;
+  } else {
+    c.planner.path_cost_per_m = 3.0;
+    c.planner.align_bonus = 1.0;
+    c.planner.stop_radius_m = 0.007;
+  }
   return c;
 }
 

@@ -38,9 +38,11 @@ config::Schema estimator_node_schema() {
   s.add_double("filter.gain_prior_sigma", 0.1, 0.0, 1.0, "", "Prior std of an unknown model gain, marginalised (0 trusts the model)").advanced();
   s.add_string("planner.kind", "entropy", "Next-pose planner: mls = the paper's rule", {"mls", "expected_moves", "entropy"});
   s.add_double("planner.mls_stop_m", 0.01, 0.0005, 0.1, "m", "mls: aligned when the best particle is this close");
-  s.add_double("planner.path_cost_per_m", 2.0, 0.0, 100.0, "1/m",
+  s.add_double("planner.path_cost_per_m", 3.0, 0.0, 100.0, "1/m",
                "Information planners: score per metre of travel (entropy: nats/m; expected_moves: moves/m)");
-  s.add_double("planner.stop_radius_m", 0.005, 0.0005, 0.05, "m", "Information planners: posterior mass radius of the stopping rule");
+  s.add_double("planner.align_bonus", 1.0, 0.0, 100.0, "",
+               "entropy: nats credited per unit chance that a move ends aligned (0 = pure information)");
+  s.add_double("planner.stop_radius_m", 0.007, 0.0005, 0.05, "m", "Information planners: posterior mass radius of the stopping rule");
   s.add_double("planner.stop_mass", 0.9, 0.1, 0.999, "", "Information planners: mass within stop_radius_m that stops");
   s.add_double("noise.current_sigma_a", 0.003, 1e-6, 1.0, "A", "Std of a settled (averaged) I_in reading");
   s.add_double("noise.voltage_sigma_v", 0.3, 1e-4, 50.0, "V", "Std of a settled V_Rout reading");
@@ -97,6 +99,7 @@ SessionConfig session_config_from(const config::Config& cfg) {
   s.planner.kind = cfg.get_string("planner.kind");
   s.planner.mls_stop_m = cfg.get_double("planner.mls_stop_m");
   s.planner.path_cost_per_m = cfg.get_double("planner.path_cost_per_m");
+  s.planner.align_bonus = cfg.get_double("planner.align_bonus");
   s.planner.stop_radius_m = cfg.get_double("planner.stop_radius_m");
   s.planner.stop_mass = cfg.get_double("planner.stop_mass");
   s.signal = checked("signal", [&] { return parse_signal_use(cfg.get_string("signal")); });

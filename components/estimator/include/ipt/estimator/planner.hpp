@@ -45,6 +45,9 @@ struct PlannerConfig {
   // Exploit: when the mode (mass within FilterConfig::mode_radius_m) holds at least this much,
   // go to it instead of scoring candidates. 0 disables.
   double exploit_mass{0.0};
+  // entropy: nats subtracted per unit chance that the move ends aligned (within success_radius_m
+  // of the truth, told apart from the rest). 0 = pure information.
+  double align_bonus{0.0};
 };
 
 void validate(const PlannerConfig& config);
