@@ -1,4 +1,4 @@
-#include "ipt/radio/service.hpp"
+#include "ipt/common/service.hpp"
 
 #include <systemd/sd-daemon.h>
 

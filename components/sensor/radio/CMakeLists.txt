@@ -8,12 +8,12 @@ add_library(ipt_radio STATIC
 target_include_directories(ipt_radio PUBLIC include)
 target_link_libraries(ipt_radio PUBLIC nlohmann_json::nlohmann_json)
 
-# ipt_field_service: sd_notify for the field-link executables (Type=notify units).
+# ipt_field_service: sd_notify for the field-link executables; now the shared ipt_service
+# (components/common), kept as a name so ipt/radio/service.hpp and existing links keep working.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(IPT_SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
-add_library(ipt_field_service STATIC src/service.cpp)
-target_include_directories(ipt_field_service PUBLIC include)
-target_link_libraries(ipt_field_service PUBLIC PkgConfig::IPT_SYSTEMD)
+add_library(ipt_field_service INTERFACE)
+target_include_directories(ipt_field_service INTERFACE include)
+target_link_libraries(ipt_field_service INTERFACE ipt_service)
 
 # ipt_field_io: the field link's transports without DDS: MQTT (libmosquitto) and serial/pty.
 pkg_check_modules(IPT_MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)

@@ -1,26 +1,4 @@
-// systemd service notifications (sd_notify): READY once set up, WATCHDOG while the main loop
-// turns, STOPPING on the way out. Without systemd (no $NOTIFY_SOCKET) every call is a no-op.
+// Moved to the shared library: ipt/common/service.hpp (target ipt_service, linked by ipt_cli).
 #pragma once
 
-#include <chrono>
-#include <string>
-
-namespace ipt::service {
-
-void notify_ready(const std::string& status = "");
-void notify_stopping();
-void notify_status(const std::string& status);
-
-// Call from the main loop as often as it turns; pings the watchdog at half its period.
-class Watchdog {
- public:
-  Watchdog();
-  void kick();
-  bool enabled() const { return period_.count() > 0; }
-
- private:
-  std::chrono::microseconds period_{0};
-  std::chrono::steady_clock::time_point last_{};
-};
-
-}  // namespace ipt::service
+#include "ipt/common/service.hpp"
