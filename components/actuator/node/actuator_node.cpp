@@ -9,6 +9,7 @@
 #include "gantryPubSubTypes.h"
 #include "ipt/actuator/actuator_config.hpp"
 #include "ipt/actuator/gantry_controller.hpp"
+#include "ipt/common/service.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
@@ -127,7 +128,10 @@ int run_actuator_node(const cli::StandardOptions& options, const config::Config&
   double last_publish_s = ipt::time::monotonic_s();
   Phase last_phase = controller.status().phase;
   bool was_silent = false;
+  ipt::service::Watchdog watchdog;
+  ipt::service::notify_ready(std::string("driver ") + driver->name());
   while (!ipt::shutdown::requested()) {
+    watchdog.kick();
     const double now = ipt::time::monotonic_s();
     std::deque<Command> batch;
     {
@@ -161,6 +165,7 @@ int run_actuator_node(const cli::StandardOptions& options, const config::Config&
     }
     ipt::shutdown::wait_for(10ms);
   }
+  ipt::service::notify_stopping();
   spdlog::info("ipt-actuator: shutting down");
   return 0;
 }

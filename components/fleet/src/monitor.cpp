@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "ipt/common/service.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/fleet/dds_adapter.hpp"
@@ -149,7 +150,13 @@ int run_monitor(const MonitorOptions& o, const std::string& profiles_path, int d
     std::rename(tmp.c_str(), o.port_file.c_str());
   }
   spdlog::info("ipt-fleet monitoring domain {} into {}", domain_id, o.db_path);
-  while (!ipt::shutdown::requested()) ipt::shutdown::wait_for(std::chrono::milliseconds(500));
+  ipt::service::Watchdog watchdog;
+  ipt::service::notify_ready("dashboard on port " + std::to_string(http.port()));
+  while (!ipt::shutdown::requested()) {
+    watchdog.kick();
+    ipt::shutdown::wait_for(std::chrono::milliseconds(500));
+  }
+  ipt::service::notify_stopping();
   spdlog::info("shutting down: committing history");
   http.stop();
   ingest.stop();

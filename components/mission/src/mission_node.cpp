@@ -10,6 +10,7 @@
 
 #include "alignmentPubSubTypes.h"
 #include "gantryPubSubTypes.h"
+#include "ipt/common/service.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
@@ -295,10 +296,14 @@ int run_mission_node(const cli::StandardOptions& options, const config::Config& 
 
   spdlog::info("ipt-mission ready for vehicle {} on domain {} (bridge {})", vehicle, options.domain_id,
                mcfg.bridge ? "configured" : "not configured");
+  ipt::service::Watchdog watchdog;
+  ipt::service::notify_ready("vehicle " + vehicle);
   while (!ipt::shutdown::requested()) {
+    watchdog.kick();
     events.run_for(50ms);
     machine.on_tick(now());
   }
+  ipt::service::notify_stopping();
   spdlog::info("ipt-mission stopping");
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "gantryPubSubTypes.h"
+#include "ipt/common/service.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
@@ -118,7 +119,10 @@ int run_sensor_node(const cli::StandardOptions& options, const config::Config& c
   std::uint64_t suppressed = 0;
   bool failing = false;
   auto next = std::chrono::steady_clock::now();
+  ipt::service::Watchdog watchdog;
+  ipt::service::notify_ready(std::string("driver ") + driver->name());
   while (!ipt::shutdown::requested()) {
+    watchdog.kick();
     std::deque<std::pair<Request, std::int64_t>> batch;
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -167,6 +171,7 @@ int run_sensor_node(const cli::StandardOptions& options, const config::Config& c
       if (!inbox.empty()) break;
     }
   }
+  ipt::service::notify_stopping();
   spdlog::info("ipt-sensor: shutting down");
   return 0;
 }

@@ -6,6 +6,7 @@
 
 #include "alignmentPubSubTypes.h"
 #include "gantryPubSubTypes.h"
+#include "ipt/common/service.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
@@ -213,10 +214,14 @@ int run_estimator_node(const cli::StandardOptions& options, const config::Config
   }
   events.post([&loop, now] { loop.on_tick(now()); });  // publishes the IDLE state at once
   spdlog::info("ipt-estimator ready for vehicle {} on domain {}", vehicle, options.domain_id);
+  ipt::service::Watchdog watchdog;
+  ipt::service::notify_ready("vehicle " + vehicle);
   while (!ipt::shutdown::requested()) {
+    watchdog.kick();
     events.run_for(50ms);
     loop.on_tick(now());
   }
+  ipt::service::notify_stopping();
   spdlog::info("ipt-estimator stopping");
   return 0;
 }
