@@ -4,3 +4,20 @@ ipt_gtest(test_common_config SOURCES config_test.cpp LIBS ipt_config LABELS unit
 add_test(NAME cli_convention_all_executables
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_convention_test.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(cli_convention_all_executables PROPERTIES TIMEOUT 120 LABELS "component")
+
+# Every component's executable speaks sd_notify as its Type=notify unit expects (READY, WATCHDOG
+# at half of WATCHDOG_USEC, STOPPING on SIGTERM). Domains 120-129 belong to these tests.
+function(ipt_sd_notify_test name domain)
+  if(TARGET ipt-${name})
+    add_test(NAME common_sd_notify_${name}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sd_notify_test.py ${CMAKE_BINARY_DIR}/bin/ipt-${name} --
+              --profiles ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml --domain ${domain} --log-level warn ${ARGN})
+    set_tests_properties(common_sd_notify_${name} PROPERTIES TIMEOUT 60 LABELS "component")
+  endif()
+endfunction()
+ipt_sd_notify_test(actuator 120)
+ipt_sd_notify_test(sensor 121)
+ipt_sd_notify_test(estimator 122)
+ipt_sd_notify_test(mission 123)
+# @WORK@ is the test's temporary directory; port 0 lets the kernel pick a free dashboard port.
+ipt_sd_notify_test(fleet 124 run --port 0 --db @WORK@/fleet-history.sqlite)
