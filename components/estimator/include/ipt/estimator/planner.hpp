@@ -10,7 +10,8 @@
 //                   move, the samples along the straight path) and from them the posterior each
 //                   hypothesis would leave behind: P1 = chance that the move ends aligned,
 //                   P2 = chance that the next move will. E[moves] = 1 + (1 - P1)(2 - P2).
-//   entropy         same prediction, minimises the expected posterior entropy instead.
+//   entropy         same prediction, minimises the expected posterior entropy instead (minus
+//                   align_bonus times the chance that the move ends aligned, plus the path cost).
 // The two information planners share the stopping rule and the final refinement, both about the
 // belief, not the signal level (the signal is flat at the peak and says little about a few
 // millimetres there):
