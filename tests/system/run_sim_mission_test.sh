@@ -13,7 +13,11 @@ sys_check "two missions DONE" [ "$(grep -c '"phase":"DONE"' "$SYS_TMP/run.log")"
 sys_check "summary has the final error" grep -q "final error:" "$SYS_TMP/run.log"
 sys_check "summary has the time at real speed" grep -q "at the real 3 cm/s" "$SYS_TMP/run.log"
 collected=$(sed -n 's/^  records collected: *\([0-9]*\).*/\1/p' "$SYS_TMP/run.log")
+created=$(sed -n 's/^  node-1 readings: *\([0-9]*\) created.*/\1/p' "$SYS_TMP/run.log")
 sys_check "summary reports the records collected (${collected:-none})" [ -n "$collected" ]
+# The missions together collected every reading the node created (it uploads once it has power).
+all_collected() { [ -n "$created" ] && [ "${collected:-0}" -gt 0 ] && [ "${collected:-0}" = "$created" ]; }
+sys_check "records collected ${collected:-none} = readings created ${created:-none}" all_collected
 sys_check "archive holds every reading exactly once" grep -q "exactly once: *yes" "$SYS_TMP/run.log"
 no_components() { ! pgrep -f "/ipt-[a-z-]+ .*--domain $SYS_DOMAIN( |\$)" > /dev/null; }
 sys_check "no component left on domain $SYS_DOMAIN" no_components
