@@ -24,6 +24,13 @@ for exe in "$bin_dir"/ipt-*; do
   if [ $rc -ne 78 ] || ! grep -q "this_key_does_not_exist_anywhere" "$tmp/out"; then
     echo "FAIL $name invalid config: exit $rc (want 78 naming the key): $(head -c 300 "$tmp/out")"; fail=1
   fi
+  # A --set override is validated like the file: an unknown key refuses to start.
+  if timeout 10 "$exe" --help 2>/dev/null | grep -q -- "--set"; then
+    timeout 10 "$exe" --set this_key_does_not_exist_anywhere=1 $sub > "$tmp/out" 2>&1; rc=$?
+    if [ $rc -ne 78 ] || ! grep -q "this_key_does_not_exist_anywhere" "$tmp/out"; then
+      echo "FAIL $name bad --set: exit $rc (want 78 naming the key): $(head -c 300 "$tmp/out")"; fail=1
+    fi
+  fi
   [ $fail -eq 0 ] && echo "ok   $name"
 done
 [ $count -gt 0 ] || { echo "FAIL no executables in $bin_dir"; exit 1; }

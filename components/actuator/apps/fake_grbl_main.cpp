@@ -54,17 +54,10 @@ int main(int argc, char** argv) {
   const ipt::config::Schema schema = ipt::actuator::fake_grbl_schema();
   ipt::cli::Program prog("ipt-fake-grbl", "Fake GRBL 1.1 controller speaking the serial protocol on a pty", &schema);
   std::string link_path, path_file;
-  std::vector<std::string> overrides;
   prog.app().add_option("--link", link_path, "Create this symlink to the pty slave device");
   prog.app().add_option("--path-file", path_file, "Write the pty slave device path to this file");
-  prog.app().add_option("--set", overrides, "Override one config key: --set faults.alarm_on_jog=2 (repeatable)");
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
     ipt::config::Config cfg = ctx.config;
-    for (const std::string& kv : overrides) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos) throw ipt::config::ConfigError("--set '" + kv + "': expected KEY=VALUE");
-      cfg.set_from_text(kv.substr(0, eq), kv.substr(eq + 1));
-    }
     ipt::shutdown::install_handlers();
     Pty pty;
     namespace fs = std::filesystem;

@@ -45,6 +45,8 @@ Program::Program(std::string name, std::string description, const config::Schema
         ->check(CLI::ExistingFile);
     app_->add_flag("--print-config", print_config_,
                    "Print every parameter with its default, range and unit as commented YAML, then exit");
+    app_->add_option("--set", overrides_,
+                     "Override one config key after the file, e.g. --set gantry.speed_m_s=0.05 (repeatable)");
   }
   app_->add_option("--profiles", options_.profiles_path, "Fast DDS XML profiles file")
       ->check(CLI::ExistingFile);
@@ -81,6 +83,11 @@ int Program::run(int argc, char** argv, const std::function<int(const Context&)>
   try {
     cfg = options_.config_path.empty() ? config::Config::defaults(schema)
                                        : config::Config::load_file(schema, options_.config_path);
+    for (const std::string& kv : overrides_) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) throw config::ConfigError("--set '" + kv + "': expected KEY=VALUE");
+      cfg->set_from_text(kv.substr(0, eq), kv.substr(eq + 1));
+    }
   } catch (const config::ConfigError& e) {
     spdlog::critical("invalid config: {}", e.what());
     return kExitConfig;

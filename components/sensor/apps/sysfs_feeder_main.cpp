@@ -45,15 +45,8 @@ int main(int argc, char** argv) {
   schema.add_int("seed", 1, 0, 2147483647, "", "Seed of the plant's sensor noise");
   ipt::sensor::add_plant_keys(schema);
   ipt::cli::Program prog("ipt-sysfs-feeder", "Feeds a fake hwmon sysfs tree from the plant at the gantry pose", &schema);
-  std::vector<std::string> overrides;
-  prog.app().add_option("--set", overrides, "Override one config key: --set root=/tmp/hw (repeatable)");
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
     ipt::config::Config cfg = ctx.config;
-    for (const std::string& kv : overrides) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos) throw ipt::config::ConfigError("--set '" + kv + "': expected KEY=VALUE");
-      cfg.set_from_text(kv.substr(0, eq), kv.substr(eq + 1));
-    }
     const std::string vehicle_id = cfg.get_string("vehicle_id");
     const fs::path dir = fs::path(cfg.get_string("root")) / cfg.get_string("device_dir");
     fs::create_directories(dir);

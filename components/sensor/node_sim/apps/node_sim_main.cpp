@@ -8,15 +8,8 @@ int main(int argc, char** argv) {
                             "Simulated buried node: battery, stored soil readings, lossy duty-cycled radio "
                             "(serial modem pty or ChirpStack MQTT)",
                             &schema);
-  std::vector<std::string> overrides;
-  program.app().add_option("--set", overrides, "Override one config key: --set store.path=/tmp/n.store (repeatable)");
   return program.run(argc, argv, [&](const ipt::cli::Context& ctx) {
     ipt::config::Config cfg = ctx.config;
-    for (const std::string& kv : overrides) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos) throw ipt::config::ConfigError("--set '" + kv + "': expected KEY=VALUE");
-      cfg.set_from_text(kv.substr(0, eq), kv.substr(eq + 1));
-    }
     return ipt::node_sim::run_node_sim(ipt::cli::Context{ctx.options, cfg});
   });
 }

@@ -7,6 +7,7 @@
 //   --log-level LEVEL        trace | debug | info | warn | error | off
 //   --domain N               DDS domain id (default 0 or $IPT_DOMAIN_ID)
 //   --print-config           print every parameter (default, range, unit) as YAML, exit 0
+//   --set KEY=VALUE          override one config key after the file (repeatable, validated)
 //
 // Exit codes follow sysexits.h: 64 bad arguments, 78 invalid config, 70 internal error.
 #pragma once
@@ -17,6 +18,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ipt/common/config.hpp"
 
@@ -55,6 +57,7 @@ class Program {
   const config::Schema* schema_;
   std::unique_ptr<CLI::App> app_;
   StandardOptions options_;
+  std::vector<std::string> overrides_;  // --set KEY=VALUE, applied in order after the file
   bool print_config_{false};
 };
 
