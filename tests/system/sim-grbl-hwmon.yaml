@@ -26,6 +26,14 @@ components:
   - name: estimator
     executable: ipt-estimator
     config: ../../deploy/configs/estimator.yaml
+    # The fake sysfs tree is written by the feeder from the last GantryState it saw, so its values lag
+    # the pose by up to a feeder period; at the fake GRBL's accelerated speed that is centimetres, and
+    # on-move samples stamped with the interpolated pose would be wrong. With settled readings only and
+    # hwmon's 1 mA resolution the tuned entropy/continuous-h defaults do not converge within 30
+    # moves, so this rig runs the settled-reading 2D filter (the node's settings before the tuning).
+    args: [--set, on_move.enabled=false, --set, filter.init=uniform, --set, filter.distal_mode=fixed,
+           --set, filter.known_distal_uncertainty_m=0, --set, filter.gain_prior_sigma=0,
+           --set, planner.kind=expected_moves, --set, planner.stop_radius_m=0.004]
   - name: mission
     executable: ipt-mission
     config: ../../deploy/configs/mission.yaml
