@@ -15,9 +15,11 @@ sys_check "summary has the time at real speed" grep -q "at the real 3 cm/s" "$SY
 collected=$(sed -n 's/^  records collected: *\([0-9]*\).*/\1/p' "$SYS_TMP/run.log")
 created=$(sed -n 's/^  node-1 readings: *\([0-9]*\) created.*/\1/p' "$SYS_TMP/run.log")
 sys_check "summary reports the records collected (${collected:-none})" [ -n "$collected" ]
-# The missions together collected every reading the node created (it uploads once it has power).
-all_collected() { [ -n "$created" ] && [ "${collected:-0}" -gt 0 ] && [ "${collected:-0}" = "$created" ]; }
-sys_check "records collected ${collected:-none} = readings created ${created:-none}" all_collected
+# The missions collected node data. A powered node uploads whenever the transmitter reaches it, which
+# can be before a mission starts, so the missions count at most what was created; the archive check
+# below proves every reading arrived exactly once.
+some_collected() { [ -n "$created" ] && [ "${collected:-0}" -gt 0 ] && [ "${collected:-0}" -le "$created" ]; }
+sys_check "records collected ${collected:-none}, 0 < collected <= created ${created:-none}" some_collected
 sys_check "archive holds every reading exactly once" grep -q "exactly once: *yes" "$SYS_TMP/run.log"
 no_components() { ! pgrep -f "/ipt-[a-z-]+ .*--domain $SYS_DOMAIN( |\$)" > /dev/null; }
 sys_check "no component left on domain $SYS_DOMAIN" no_components
