@@ -122,6 +122,21 @@ TEST(GrblDriver, NoBannerIsAFault) {
   ASSERT_TRUE(rig.run_until(faulted, 3.0)) << rig.describe();
   EXPECT_LT(ipt::time::monotonic_s() - t0, 2.0);
   EXPECT_NE(rig.ctl->status().fault_text.find("no GRBL banner"), std::string::npos) << rig.describe();
+  EXPECT_FALSE(rig.ctl->status().ready) << "a faulted controller is not ready";
+}
+
+TEST(GrblDriver, NotReadyUntilTheBringUpIsOver) {
+  // The banner comes 1 s late: until it and the unlock are through, the controller says "not
+  // ready" (the estimator and mission wait for it), and a move is refused as bring-up in progress.
+  Rig rig({"banner_delay_s=1", "start_x_mm=400", "start_y_mm=400"});
+  rig.ctl->update(ipt::time::monotonic_s());
+  EXPECT_FALSE(rig.ctl->status().ready) << rig.describe();
+  rig.command(CommandKind::kMoveTo, 0.5, 0.3);
+  EXPECT_EQ(rig.ctl->status().result, Result::kRefused) << rig.describe();
+  EXPECT_NE(rig.ctl->status().fault_text.find("bring-up"), std::string::npos) << rig.describe();
+  ASSERT_TRUE(rig.run_until([](const GantryStatus& s) { return s.ready; }, 5.0)) << rig.describe();
+  ASSERT_TRUE(rig.run_until(settled, 5.0)) << rig.describe();
+  EXPECT_TRUE(rig.ctl->status().ready);
 }
 
 TEST(GrblDriver, ErrorReplyFailsTheMoveOnly) {

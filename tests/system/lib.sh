@@ -22,7 +22,7 @@ sys_cleanup() {
     sys_log "FAILED; last log lines:"
     for f in "$SYS_TMP"/*.log; do [ -f "$f" ] && { echo "== $f"; tail -n 40 "$f"; }; done
   fi
-  rm -rf "$SYS_TMP"
+  if [ -n "${SYS_KEEP:-}" ]; then sys_log "kept $SYS_TMP (SYS_KEEP set)"; else rm -rf "$SYS_TMP"; fi
 }
 
 sys_init() {

@@ -133,6 +133,28 @@ TEST_F(LoopTest, UnacknowledgedMoveIsResentWithTheSameIdAndSilentActuatorFails) 
   EXPECT_NE(loop->fault_text().find("actuator"), std::string::npos) << loop->fault_text();
 }
 
+TEST_F(LoopTest, ANewRunGivesARestartedActuatorTheWholeAllowance) {
+  // The last state is from an actuator that died long ago; a new run starts, and the restarted
+  // actuator's first state arrives 1 s later. The run must not fail on the stale clock, must not
+  // measure at the stale pose, and must measure once the fresh SETTLED state arrives.
+  loop->on_gantry_state(settled(0.4, 0.4), 0.0);
+  start(20.0);
+  loop->on_tick(20.0);
+  EXPECT_TRUE(loop->running()) << loop->fault_text();
+  EXPECT_TRUE(out.requests.empty()) << "measured at a stale pose";
+  loop->on_tick(21.0);
+  loop->on_gantry_state(settled(0.3, 0.5, 0, 2), 21.0);
+  loop->on_tick(21.1);
+  EXPECT_TRUE(loop->running()) << loop->fault_text();
+  ASSERT_EQ(out.requests.size(), 1u);
+  EXPECT_DOUBLE_EQ(out.requests[0].pose.x_m, 0.3);
+  // With no state at all after the start, the allowance still runs out.
+  loop->on_start(StartRequest{43, "node-1", 0.0, 0.0, 8}, 40.0);
+  for (double t = 40.0; t < 50.0 && loop->running(); t += 0.1) loop->on_tick(t);
+  EXPECT_EQ(loop->state(), LoopState::kFailed);
+  EXPECT_NE(loop->fault_text().find("actuator silent"), std::string::npos) << loop->fault_text();
+}
+
 TEST_F(LoopTest, GantryFaultEndsTheRun) {
   loop->on_gantry_state(settled(0.4, 0.4), 0.0);
   start(0.0);
@@ -155,6 +177,23 @@ TEST_F(LoopTest, UnknownGantryIsHomedFirst) {
   EXPECT_TRUE(out.requests.empty()) << "no reading before the gantry has a trusted pose";
   loop->on_gantry_state(settled(0.0, 0.0, out.commands[0].id), 1.0);
   EXPECT_EQ(out.requests.size(), 1u);
+}
+
+TEST_F(LoopTest, AControllerStillStartingIsNotHomedUntilReady) {
+  // GRBL in bring-up reports UNKNOWN, not ready: HOME would be refused, so the loop waits.
+  GantryObservation g;
+  g.phase = GantryPhase::kUnknown;
+  g.ready = false;
+  loop->on_gantry_state(g, 0.0);
+  start(0.0);
+  loop->on_gantry_state(g, 0.5);
+  loop->on_tick(0.5);
+  EXPECT_TRUE(out.commands.empty()) << "HOME sent to a controller still starting";
+  EXPECT_TRUE(loop->running()) << loop->fault_text();
+  g.ready = true;
+  loop->on_gantry_state(g, 1.0);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].kind, GantryCommandKind::kHome);
 }
 
 TEST_F(LoopTest, ClosedLoopConvergesOnTheHiddenReceiver) {

@@ -37,9 +37,10 @@ class MissionTest : public ::testing::Test {
     m = std::make_unique<MissionMachine>(cfg, out, hooks, [this] { return wall; }, 1);
   }
   void gantry(GantryPhase phase = GantryPhase::kSettled, std::uint64_t cmd = 0,
-              CommandResult r = CommandResult::kNone, const std::string& text = "") {
+              CommandResult r = CommandResult::kNone, const std::string& text = "", bool ready = true) {
     GantryObservation g;
     g.phase = phase;
+    g.ready = ready;
     g.pose = {0.4, 0.4};
     g.command_id = cmd;
     g.result = r;
@@ -213,6 +214,35 @@ TEST_F(MissionTest, GantryRecoveringDuringStartupStartsTheAlignment) {
   m->on_tick(t);
   EXPECT_EQ(m->phase(), Phase::kAligning);
   EXPECT_EQ(out.starts.size(), 1u);
+}
+
+TEST_F(MissionTest, ActuatorStillStartingIsWaitedForThenStartsOrFails) {
+  // A GRBL in bring-up reports UNKNOWN and not ready: the alignment does not start until it is ready.
+  gantry(GantryPhase::kUnknown, 0, CommandResult::kNone, "", false);
+  estimate(RunState::kIdle, 0);
+  command(CommandKind::kRecharge, 5);
+  for (double end = t + 2.0; t < end; t += 0.1) {
+    gantry(GantryPhase::kUnknown, 0, CommandResult::kNone, "", false);
+    tx();
+    m->on_tick(t);
+  }
+  EXPECT_EQ(m->phase(), Phase::kAligning);
+  EXPECT_TRUE(out.starts.empty()) << "alignment started against a controller still starting";
+  gantry(GantryPhase::kUnknown);  // bring-up over (position not yet homed: the estimator homes it)
+  m->on_tick(t);
+  EXPECT_EQ(out.starts.size(), 1u);
+  // Another mission against a controller that never finishes its bring-up fails after the wait.
+  command(CommandKind::kAbort, 6);
+  for (double end = t + 1.0; t < end; t += 0.1) m->on_tick(t);
+  gantry(GantryPhase::kUnknown, 0, CommandResult::kNone, "", false);
+  command(CommandKind::kRecharge, 8);
+  for (double end = t + cfg.startup_wait_s + 1.0; t < end && !is_final(m->phase()); t += 0.1) {
+    gantry(GantryPhase::kUnknown, 0, CommandResult::kNone, "", false);
+    tx();
+    m->on_tick(t);
+  }
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("actuator not ready"), std::string::npos) << m->status().error_text;
 }
 
 TEST_F(MissionTest, ReceiverSamplesGivePowerWhenFresh) {

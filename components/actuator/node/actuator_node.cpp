@@ -13,70 +13,20 @@
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
+#include "ipt/dds/gantry_msg.hpp"
 
 namespace ipt::actuator {
 
 namespace {
 
-ipt::msg::GantryPhase to_msg(Phase p) {
-  switch (p) {
-    case Phase::kUnknown: return ipt::msg::GANTRY_UNKNOWN;
-    case Phase::kSettled: return ipt::msg::GANTRY_SETTLED;
-    case Phase::kMoving: return ipt::msg::GANTRY_MOVING;
-    case Phase::kHoming: return ipt::msg::GANTRY_HOMING;
-    case Phase::kFault: return ipt::msg::GANTRY_FAULT;
-  }
-  return ipt::msg::GANTRY_UNKNOWN;
-}
-
-ipt::msg::GantryCommandResult to_msg(Result r) {
-  switch (r) {
-    case Result::kNone: return ipt::msg::COMMAND_NONE;
-    case Result::kAccepted: return ipt::msg::COMMAND_ACCEPTED;
-    case Result::kCompleted: return ipt::msg::COMMAND_COMPLETED;
-    case Result::kRefused: return ipt::msg::COMMAND_REFUSED;
-    case Result::kFailed: return ipt::msg::COMMAND_FAILED;
-    case Result::kCancelled: return ipt::msg::COMMAND_CANCELLED;
-  }
-  return ipt::msg::COMMAND_NONE;
-}
-
 Command from_msg(const ipt::msg::GantryCommand& m) {
   Command c;
   c.id = m.command_id();
-  switch (m.kind()) {
-    case ipt::msg::GANTRY_MOVE_TO: c.kind = CommandKind::kMoveTo; break;
-    case ipt::msg::GANTRY_HOME: c.kind = CommandKind::kHome; break;
-    case ipt::msg::GANTRY_STOP: c.kind = CommandKind::kStop; break;
-    case ipt::msg::GANTRY_RESET: c.kind = CommandKind::kReset; break;
-  }
+  c.kind = ipt::dds::from_msg(m.kind());
   c.x_m = m.target().x_m();
   c.y_m = m.target().y_m();
   c.speed_m_s = m.speed_m_s();
   return c;
-}
-
-const char* phase_name(Phase p) {
-  switch (p) {
-    case Phase::kUnknown: return "UNKNOWN";
-    case Phase::kSettled: return "SETTLED";
-    case Phase::kMoving: return "MOVING";
-    case Phase::kHoming: return "HOMING";
-    case Phase::kFault: return "FAULT";
-  }
-  return "?";
-}
-
-const char* result_name(Result r) {
-  switch (r) {
-    case Result::kNone: return "NONE";
-    case Result::kAccepted: return "ACCEPTED";
-    case Result::kCompleted: return "COMPLETED";
-    case Result::kRefused: return "REFUSED";
-    case Result::kFailed: return "FAILED";
-    case Result::kCancelled: return "CANCELLED";
-  }
-  return "?";
 }
 
 }  // namespace
@@ -107,17 +57,18 @@ int run_actuator_node(const cli::StandardOptions& options, const config::Config&
   auto publish = [&](const GantryStatus& s) {
     ipt::msg::GantryState m;
     m.vehicle_id(vehicle_id);
-    m.phase(to_msg(s.phase));
+    m.phase(ipt::dds::to_msg(s.phase));
     m.pose().x_m(s.x_m);
     m.pose().y_m(s.y_m);
     m.speed_m_s(s.speed_m_s);
     m.command_id(s.command_id);
-    m.command_result(to_msg(s.result));
+    m.command_result(ipt::dds::to_msg(s.result));
     m.workspace_max().x_m(cp.workspace_x_m);
     m.workspace_max().y_m(cp.workspace_y_m);
     m.fault_code(s.fault_code);
     m.fault_text(s.fault_text.substr(0, 128));
     m.driver(driver->name());
+    m.ready(s.ready);
     if (!writer.write(m)) spdlog::warn("GantryState write refused by DDS");
   };
 
@@ -147,14 +98,14 @@ int run_actuator_node(const cli::StandardOptions& options, const config::Config&
       const bool dup = controller.is_duplicate(c.id);
       dirty |= controller.handle(c, now);
       if (!dup) {
-        spdlog::info("command {} -> {} {} {}", c.id, phase_name(controller.status().phase),
-                     result_name(controller.status().result), controller.status().fault_text);
+        spdlog::info("command {} -> {} {} {}", c.id, gantry::to_string(controller.status().phase),
+                     gantry::to_string(controller.status().result), controller.status().fault_text);
       }
     }
     dirty |= controller.update(now);
     const GantryStatus& s = controller.status();
     if (s.phase != last_phase) {
-      spdlog::info("gantry {} at ({:.4f}, {:.4f}) m {}", phase_name(s.phase), s.x_m, s.y_m, s.fault_text);
+      spdlog::info("gantry {} at ({:.4f}, {:.4f}) m {}", gantry::to_string(s.phase), s.x_m, s.y_m, s.fault_text);
       last_phase = s.phase;
     }
     const bool in_motion = s.phase == Phase::kMoving || s.phase == Phase::kHoming;

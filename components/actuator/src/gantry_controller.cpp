@@ -126,6 +126,7 @@ void GantryController::sync_from_driver() {
   status_.x_m = driver_status_.x_m;
   status_.y_m = driver_status_.y_m;
   status_.speed_m_s = driver_status_.speed_m_s;
+  status_.ready = !driver_status_.starting && driver_status_.phase != DriverPhase::kFault;
 }
 
 bool GantryController::update(double now_s) {

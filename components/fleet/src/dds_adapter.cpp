@@ -202,6 +202,7 @@ void to_msg(const GantryUpdate& r, ipt::msg::GantryState& s) {
   s.fault_code(r.fault_code);
   s.fault_text(r.fault_text.substr(0, 128));
   s.driver(r.driver.substr(0, 32));
+  s.ready(s.phase() != ipt::msg::GANTRY_FAULT);  // the simulated fleet's gantries start at once
 }
 
 void to_msg(const NodeStatusUpdate& r, ipt::msg::NodeStatus& s) {

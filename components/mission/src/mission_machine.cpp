@@ -134,7 +134,9 @@ void MissionMachine::check_peers(double now_s) {
   // A gantry in FAULT at start may be an actuator still (re)connecting to its controller: it gets
   // the start-up allowance before the mission gives up on it.
   const bool faulted = gantry_ok && gantry_->phase == GantryPhase::kFault;
-  if (gantry_ok && estimator_ok && !faulted) {
+  // A controller still in its bring-up would refuse the first command: it gets the allowance too.
+  const bool starting = gantry_ok && !faulted && !gantry_->ready;
+  if (gantry_ok && estimator_ok && !faulted && !starting) {
     start_alignment(now_s);
     return;
   }
@@ -148,6 +150,7 @@ void MissionMachine::check_peers(double now_s) {
   }
   std::string missing;
   if (!gantry_ok) missing = gantry_seen_s_ < 0 ? "actuator never seen (no GantryState)" : "actuator silent (no GantryState)";
+  if (starting) missing = "actuator not ready (controller bring-up not finished)";
   if (!estimator_ok) missing += std::string(missing.empty() ? "" : "; ") + "estimator not seen (no AlignmentEstimate)";
   fail(missing + " within " + fmt_s(cfg_.startup_wait_s) + " of the command", now_s);
 }

@@ -14,6 +14,7 @@
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
+#include "ipt/dds/gantry_msg.hpp"
 #include "ipt/mission/mission_config.hpp"
 #include "ipt/mission/mission_machine.hpp"
 #include "missionPubSubTypes.h"
@@ -171,27 +172,6 @@ class DdsOutbox : public Outbox {
   dds::Writer<msg::NodeDataAckPubSubType> ack_;
 };
 
-GantryPhase from_msg(msg::GantryPhase p) {
-  switch (p) {
-    case msg::GANTRY_SETTLED: return GantryPhase::kSettled;
-    case msg::GANTRY_MOVING: return GantryPhase::kMoving;
-    case msg::GANTRY_HOMING: return GantryPhase::kHoming;
-    case msg::GANTRY_FAULT: return GantryPhase::kFault;
-    default: return GantryPhase::kUnknown;
-  }
-}
-
-CommandResult from_msg(msg::GantryCommandResult r) {
-  switch (r) {
-    case msg::COMMAND_ACCEPTED: return CommandResult::kAccepted;
-    case msg::COMMAND_COMPLETED: return CommandResult::kCompleted;
-    case msg::COMMAND_REFUSED: return CommandResult::kRefused;
-    case msg::COMMAND_FAILED: return CommandResult::kFailed;
-    case msg::COMMAND_CANCELLED: return CommandResult::kCancelled;
-    default: return CommandResult::kNone;
-  }
-}
-
 RunState from_msg(msg::AlignmentRunState s) {
   switch (s) {
     case msg::ALIGNMENT_RUNNING: return RunState::kRunning;
@@ -241,9 +221,9 @@ int run_mission_node(const cli::StandardOptions& options, const config::Config& 
       participant, dds::topics::kGantryState, dds::roles::kStateReader,
       [&](const msg::GantryState& g, const dds::SampleContext&) {
         if (!mine(g.vehicle_id())) return;
-        GantryObservation o{from_msg(g.phase()), {g.pose().x_m(), g.pose().y_m()}, g.command_id(),
-                            from_msg(g.command_result()), g.fault_code(), g.fault_text().to_string(),
-                            {g.workspace_max().x_m(), g.workspace_max().y_m()}};
+        GantryObservation o{dds::from_msg(g.phase()), {g.pose().x_m(), g.pose().y_m()}, g.command_id(),
+                            dds::from_msg(g.command_result()), g.fault_code(), g.fault_text().to_string(),
+                            {g.workspace_max().x_m(), g.workspace_max().y_m()}, g.ready()};
         events.post([&machine, o, now] { machine.on_gantry_state(o, now()); });
       });
   dds::Reader<msg::AlignmentEstimatePubSubType> estimates(

@@ -108,10 +108,12 @@ void AlignmentLoop::on_start(const StartRequest& start, double now_s) {
                node_id_, start.seed, start.distal_min_m, start.distal_max_m, session_.planner_name());
   state_ = LoopState::kWaitSettled;
   settle_deadline_s_ = now_s + protocol_.settle_timeout_s;
-  // A gantry already settled (transient-local state) is measured at once.
-  if (gantry_ && gantry_->phase == GantryPhase::kSettled) {
+  // A gantry already settled (transient-local state) is measured at once. A stale state (the
+  // actuator went silent, perhaps restarted) is not trusted: the run waits for a fresh one.
+  const bool fresh = gantry_ && now_s - gantry_seen_s_ <= protocol_.gantry_silent_s;
+  if (fresh && gantry_->phase == GantryPhase::kSettled) {
     begin_measurement(gantry_->pose, gantry_->command_id, now_s);
-  } else if (gantry_ && gantry_->phase == GantryPhase::kUnknown && protocol_.home_if_unknown) {
+  } else if (fresh && gantry_->ready && gantry_->phase == GantryPhase::kUnknown && protocol_.home_if_unknown) {
     command(GantryCommandKind::kHome, Pose2{}, now_s);
     state_ = LoopState::kWaitSettled;  // homing ends in SETTLED; handled by on_gantry_state
   }
@@ -144,7 +146,8 @@ void AlignmentLoop::on_gantry_state(const GantryObservation& s, double now_s) {
       if (command_id_ != 0 && s.command_id == command_id_) command_acked_ = true;
       if (s.phase == GantryPhase::kSettled) {
         begin_measurement(s.pose, s.command_id, now_s);
-      } else if (s.phase == GantryPhase::kUnknown && protocol_.home_if_unknown && command_id_ == 0) {
+      } else if (s.phase == GantryPhase::kUnknown && s.ready && protocol_.home_if_unknown && command_id_ == 0) {
+        // A controller still starting would refuse HOME: wait for its bring-up (settle_timeout_s).
         command(GantryCommandKind::kHome, Pose2{}, now_s);
       }
       break;
@@ -313,7 +316,9 @@ void AlignmentLoop::fuse_on_move_samples() {
 
 void AlignmentLoop::on_tick(double now_s) {
   if (running()) {
-    const double silent_since = gantry_seen_s_ < 0 ? run_started_s_ : gantry_seen_s_;
+    // A new run gives the actuator the whole allowance from its start: a state seen before the
+    // run (perhaps from an actuator that has since restarted) does not count against it.
+    const double silent_since = std::max(gantry_seen_s_, run_started_s_);
     if (now_s - silent_since > protocol_.gantry_silent_s) {
       fail("actuator silent: no GantryState for " + std::to_string(static_cast<int>(now_s - silent_since)) + " s", now_s);
       return;

@@ -10,6 +10,7 @@
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
+#include "ipt/dds/gantry_msg.hpp"
 #include "ipt/estimator_node/alignment_loop.hpp"
 #include "ipt/estimator_node/event_queue.hpp"
 #include "ipt/estimator_node/node_config.hpp"
@@ -22,27 +23,6 @@ namespace dds = ipt::dds;
 using namespace std::chrono_literals;
 
 namespace {
-
-GantryPhase from_msg(msg::GantryPhase p) {
-  switch (p) {
-    case msg::GANTRY_SETTLED: return GantryPhase::kSettled;
-    case msg::GANTRY_MOVING: return GantryPhase::kMoving;
-    case msg::GANTRY_HOMING: return GantryPhase::kHoming;
-    case msg::GANTRY_FAULT: return GantryPhase::kFault;
-    default: return GantryPhase::kUnknown;
-  }
-}
-
-CommandResult from_msg(msg::GantryCommandResult r) {
-  switch (r) {
-    case msg::COMMAND_ACCEPTED: return CommandResult::kAccepted;
-    case msg::COMMAND_COMPLETED: return CommandResult::kCompleted;
-    case msg::COMMAND_REFUSED: return CommandResult::kRefused;
-    case msg::COMMAND_FAILED: return CommandResult::kFailed;
-    case msg::COMMAND_CANCELLED: return CommandResult::kCancelled;
-    default: return CommandResult::kNone;
-  }
-}
 
 msg::AlignmentRunState to_msg(LoopState s) {
   switch (s) {
@@ -67,8 +47,7 @@ class DdsOutbox : public Outbox {
     msg::GantryCommand c;
     c.vehicle_id(vehicle_id_);
     c.command_id(id);
-    c.kind(kind == GantryCommandKind::kHome ? msg::GANTRY_HOME
-                                            : kind == GantryCommandKind::kStop ? msg::GANTRY_STOP : msg::GANTRY_MOVE_TO);
+    c.kind(dds::to_msg(kind));
     c.target().x_m(target.x_m);
     c.target().y_m(target.y_m);
     c.speed_m_s(speed_m_s);
@@ -176,13 +155,14 @@ int run_estimator_node(const cli::StandardOptions& options, const config::Config
       [&](const msg::GantryState& g, const dds::SampleContext&) {
         if (g.vehicle_id().to_string() != vehicle) return;
         GantryObservation o;
-        o.phase = from_msg(g.phase());
+        o.phase = dds::from_msg(g.phase());
         o.pose = Pose2{g.pose().x_m(), g.pose().y_m()};
         o.command_id = g.command_id();
-        o.result = from_msg(g.command_result());
+        o.result = dds::from_msg(g.command_result());
         o.fault_code = g.fault_code();
         o.fault_text = g.fault_text().to_string();
         o.source_time_ns = g.meta().source_time_ns();
+        o.ready = g.ready();
         events.post([&loop, o, now] { loop.on_gantry_state(o, now()); });
       });
   dds::Reader<msg::MeasurementAnswerPubSubType> answers(

@@ -19,12 +19,13 @@
 #include <string>
 
 #include "ipt/actuator/gantry_driver.hpp"
+#include "ipt/common/gantry.hpp"
 
 namespace ipt::actuator {
 
-enum class Phase { kUnknown, kSettled, kMoving, kHoming, kFault };
-enum class Result { kNone, kAccepted, kCompleted, kRefused, kFailed, kCancelled };
-enum class CommandKind { kMoveTo, kHome, kStop, kReset };
+using Phase = gantry::Phase;
+using Result = gantry::CommandResult;
+using CommandKind = gantry::CommandKind;
 
 struct Command {
   std::uint64_t id{0};
@@ -52,11 +53,12 @@ struct GantryStatus {
   Result result{Result::kNone};
   long fault_code{0};
   std::string fault_text;
+  bool ready{false};  // the driver's bring-up is over and it is not faulted: commands are accepted
 
   bool operator==(const GantryStatus& o) const {
     return phase == o.phase && x_m == o.x_m && y_m == o.y_m && speed_m_s == o.speed_m_s &&
            command_id == o.command_id && result == o.result && fault_code == o.fault_code &&
-           fault_text == o.fault_text;
+           fault_text == o.fault_text && ready == o.ready;
   }
   bool operator!=(const GantryStatus& o) const { return !(*this == o); }
 };

@@ -35,6 +35,8 @@
 #include <string>
 #include <vector>
 
+#include "ipt/common/gantry.hpp"
+
 namespace ipt::mission {
 
 enum class Phase { kIdle, kAligning, kCharging, kCollecting, kCharacterizing, kDone, kFailed, kAborted };
@@ -42,8 +44,8 @@ const char* to_string(Phase p);
 bool is_final(Phase p);
 
 enum class CommandKind { kRecharge, kAlign, kCharge, kCharacterize, kAbort };
-enum class GantryPhase { kUnknown, kSettled, kMoving, kHoming, kFault };
-enum class CommandResult { kNone, kAccepted, kCompleted, kRefused, kFailed, kCancelled };
+using GantryPhase = gantry::Phase;
+using CommandResult = gantry::CommandResult;
 enum class RunState { kIdle, kRunning, kConverged, kFailed, kCancelled };
 
 struct Pose {
@@ -109,6 +111,7 @@ struct GantryObservation {
   std::int64_t fault_code{0};
   std::string fault_text;
   Pose workspace_max{0.8, 0.8};  // soft limits the actuator reports
+  bool ready{true};              // the actuator's bring-up is over: it accepts commands
 };
 
 struct EstimateObservation {

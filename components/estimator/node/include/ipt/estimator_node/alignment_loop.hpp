@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "ipt/common/gantry.hpp"
 #include "ipt/estimator/alignment_session.hpp"
 
 namespace ipt::estimator::node {
@@ -41,10 +42,9 @@ namespace ipt::estimator::node {
 enum class LoopState { kIdle, kWaitSettled, kMeasuring, kMoving, kConverged, kFailed, kCancelled };
 const char* to_string(LoopState s);
 
-// Mirrors of the IDL enums the loop needs (kept apart so this library has no DDS headers).
-enum class GantryPhase { kUnknown, kSettled, kMoving, kHoming, kFault };
-enum class CommandResult { kNone, kAccepted, kCompleted, kRefused, kFailed, kCancelled };
-enum class GantryCommandKind { kMoveTo, kHome, kStop };
+using GantryPhase = gantry::Phase;
+using CommandResult = gantry::CommandResult;
+using GantryCommandKind = gantry::CommandKind;
 enum class AnswerStatus { kOk, kUnavailable, kRejected };
 
 struct ProtocolConfig {
@@ -85,6 +85,7 @@ struct GantryObservation {
   std::int64_t fault_code{0};
   std::string fault_text;
   std::int64_t source_time_ns{0};
+  bool ready{true};  // the actuator's bring-up is over: it accepts commands
 };
 
 struct AnswerObservation {
