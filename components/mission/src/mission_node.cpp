@@ -10,11 +10,13 @@
 
 #include "alignmentPubSubTypes.h"
 #include "gantryPubSubTypes.h"
+#include "ipt/common/event_queue.hpp"
 #include "ipt/common/service.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
 #include "ipt/dds/gantry_msg.hpp"
+#include "ipt/dds/sensing_msg.hpp"
 #include "ipt/mission/mission_config.hpp"
 #include "ipt/mission/mission_machine.hpp"
 #include "missionPubSubTypes.h"
@@ -28,33 +30,6 @@ namespace dds = ipt::dds;
 using namespace std::chrono_literals;
 
 namespace {
-
-// DDS listener threads post here; the main thread runs the machine.
-class EventQueue {
- public:
-  void post(std::function<void()> fn) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (queue_.size() >= 4096) queue_.pop_front();
-      queue_.push_back(std::move(fn));
-    }
-    cv_.notify_one();
-  }
-  void run_for(std::chrono::milliseconds timeout) {
-    std::deque<std::function<void()>> batch;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait_for(lock, timeout, [&] { return !queue_.empty(); });
-      batch.swap(queue_);
-    }
-    for (auto& fn : batch) fn();
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<std::function<void()>> queue_;
-};
 
 msg::MissionPhase to_msg(Phase p) {
   switch (p) {
@@ -104,16 +79,9 @@ class DdsOutbox : public Outbox {
   void gantry_stop(std::uint64_t id) override { gantry(id, msg::GANTRY_STOP, Pose{}); }
   void measurement_request(std::uint64_t id, bool voltage, const std::string& node_id, const Pose& pose,
                            double window_s, std::uint64_t gantry_command_id) override {
-    msg::MeasurementRequest r;
-    r.vehicle_id(vehicle_);
-    r.request_id(id);
-    r.kind(voltage ? msg::SIGNAL_RECTIFIED_VOLTAGE : msg::SIGNAL_INPUT_CURRENT);
-    r.node_id(node_id);
-    r.pose().x_m(pose.x_m);
-    r.pose().y_m(pose.y_m);
-    r.window_s(window_s);
-    r.gantry_command_id(gantry_command_id);
-    request_.write(r);
+    msg::MeasurementRequest r =
+        dds::measurement_request(vehicle_, id, voltage, node_id, pose.x_m, pose.y_m, window_s, gantry_command_id);
+    if (!request_.write(r)) spdlog::warn("MeasurementRequest {} refused by DDS", id);
   }
   void node_data_ack(const std::string& node_id, std::uint32_t chunk_id, std::uint32_t last_record_id) override {
     msg::NodeDataAck a;

@@ -6,13 +6,14 @@
 
 #include "alignmentPubSubTypes.h"
 #include "gantryPubSubTypes.h"
+#include "ipt/common/event_queue.hpp"
 #include "ipt/common/service.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
 #include "ipt/dds/gantry_msg.hpp"
+#include "ipt/dds/sensing_msg.hpp"
 #include "ipt/estimator_node/alignment_loop.hpp"
-#include "ipt/estimator_node/event_queue.hpp"
 #include "ipt/estimator_node/node_config.hpp"
 #include "sensingPubSubTypes.h"
 
@@ -56,15 +57,8 @@ class DdsOutbox : public Outbox {
   }
   void measurement_request(std::uint64_t id, bool voltage, const std::string& node_id, const Pose2& pose,
                            double window_s, std::uint64_t gantry_command_id) override {
-    msg::MeasurementRequest r;
-    r.vehicle_id(vehicle_id_);
-    r.request_id(id);
-    r.kind(voltage ? msg::SIGNAL_RECTIFIED_VOLTAGE : msg::SIGNAL_INPUT_CURRENT);
-    r.node_id(node_id);
-    r.pose().x_m(pose.x_m);
-    r.pose().y_m(pose.y_m);
-    r.window_s(window_s);
-    r.gantry_command_id(gantry_command_id);
+    msg::MeasurementRequest r =
+        dds::measurement_request(vehicle_id_, id, voltage, node_id, pose.x_m, pose.y_m, window_s, gantry_command_id);
     if (!request_.write(r)) spdlog::warn("MeasurementRequest {} refused by DDS", id);
   }
   void estimate(const EstimateReport& e) override {

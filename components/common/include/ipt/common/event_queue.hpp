@@ -1,5 +1,6 @@
 // Hands work from DDS listener threads to the component's one executor thread, so the state
-// machines never need locks and never run inside a DDS callback.
+// machines never need locks and never run inside a DDS callback. Used by every component whose
+// logic is a state machine driven by DDS samples and a tick (estimator, mission).
 #pragma once
 
 #include <chrono>
@@ -8,7 +9,7 @@
 #include <functional>
 #include <mutex>
 
-namespace ipt::estimator::node {
+namespace ipt {
 
 class EventQueue {
  public:
@@ -38,4 +39,4 @@ class EventQueue {
   std::deque<std::function<void()>> queue_;
 };
 
-}  // namespace ipt::estimator::node
+}  // namespace ipt
