@@ -91,6 +91,8 @@ protocol:
   gantry_silent_s: 3
   # Wait for the first SETTLED state of a run (includes homing) [s] range [0.5, 3600] s
   settle_timeout_s: 30
+  # A declared alignment whose final reading (above the far-field floor) is below this share of what the model expects there fails as inconsistent instead of charging off the coil; 0 = no check range [0, 1]
+  converge_min_fraction: 0.5
   # AlignmentEstimate re-published at least this often [s] range [0.05, 60] s
   heartbeat_s: 1
 cloud:

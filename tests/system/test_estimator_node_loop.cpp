@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <map>
 
 #include "ipt/estimator_node/alignment_loop.hpp"
@@ -58,7 +59,7 @@ GantryObservation settled(double x, double y, std::uint64_t cmd = 0, std::int64_
 }
 
 class LoopTest : public ::testing::Test {
- protected:
+ public:
   FakeOutbox out;
   ProtocolConfig proto;
   std::unique_ptr<AlignmentLoop> loop;
@@ -70,6 +71,7 @@ class LoopTest : public ::testing::Test {
     loop = std::make_unique<AlignmentLoop>(std::make_shared<BumpModel>(), small_session(), proto, out, 1000);
   }
   void start(double t = 0.0) { loop->on_start(StartRequest{42, "node-1", 0.0, 0.0, 7}, t); }
+  FakeOutbox& outbox() { return out; }
   AnswerObservation ok(std::uint64_t id, double v) {
     AnswerObservation a;
     a.request_id = id;
@@ -196,32 +198,42 @@ TEST_F(LoopTest, AControllerStillStartingIsNotHomedUntilReady) {
   EXPECT_EQ(out.commands[0].kind, GantryCommandKind::kHome);
 }
 
-TEST_F(LoopTest, ClosedLoopConvergesOnTheHiddenReceiver) {
-  const Pose2 truth{0.55, 0.30};
-  BumpModel plant;
+// Runs the loop against a stand-in gantry (moves at once) and sensor (answers `signal(r)`, r the
+// distance from the pose to the hidden receiver) until the run ends or 600 s pass.
+void run_closed_loop(LoopTest& f, AlignmentLoop& loop, const Pose2& truth, const std::function<double(double)>& signal) {
   Pose2 pose{0.4, 0.4};
   double t = 0.0;
   std::int64_t t_ns = 1;
-  loop->on_gantry_state(settled(pose.x_m, pose.y_m, 0, t_ns), t);
-  start(t);
+  FakeOutbox& out = f.outbox();
+  loop.on_gantry_state(settled(pose.x_m, pose.y_m, 0, t_ns), t);
+  loop.on_start(StartRequest{42, "node-1", 0.0, 0.0, 7}, t);
   std::size_t answered = 0, moved = 0;
-  while (loop->running() && t < 600.0) {
+  while (loop.running() && t < 600.0) {
     t += 0.1;
     t_ns += 100000000;
-    if (out.commands.size() > moved) {  // the stand-in gantry executes the move at once
+    if (out.commands.size() > moved) {
       pose = out.commands.back().target;
-      loop->on_gantry_state(settled(pose.x_m, pose.y_m, out.commands.back().id, t_ns), t);
+      loop.on_gantry_state(settled(pose.x_m, pose.y_m, out.commands.back().id, t_ns), t);
       moved = out.commands.size();
     } else if (out.requests.size() > answered) {
       const auto& r = out.requests.back();
-      const double z = plant.expected(model::SignalKind::kInputCurrent, distance_m(r.pose, truth), 0.2);
-      loop->on_answer(ok(r.id, z), t);
+      AnswerObservation a;
+      a.request_id = r.id;
+      a.value = signal(distance_m(r.pose, truth));
+      a.sample_count = 10;
+      loop.on_answer(a, t);
       answered = out.requests.size();
     } else {
-      loop->on_gantry_state(settled(pose.x_m, pose.y_m, moved ? out.commands.back().id : 0, t_ns), t);
+      loop.on_gantry_state(settled(pose.x_m, pose.y_m, moved ? out.commands.back().id : 0, t_ns), t);
     }
-    loop->on_tick(t);
+    loop.on_tick(t);
   }
+}
+
+TEST_F(LoopTest, ClosedLoopConvergesOnTheHiddenReceiver) {
+  const Pose2 truth{0.55, 0.30};
+  BumpModel plant;
+  run_closed_loop(*this, *loop, truth, [&](double r) { return plant.expected(model::SignalKind::kInputCurrent, r, 0.2); });
   ASSERT_EQ(loop->state(), LoopState::kConverged) << loop->fault_text();
   const auto& last = out.estimates.back();
   const double err = distance_m(last.estimate.best, truth);
@@ -229,6 +241,40 @@ TEST_F(LoopTest, ClosedLoopConvergesOnTheHiddenReceiver) {
                        << last.moves << " moves";
   EXPECT_TRUE(last.converged);
   EXPECT_GT(out.clouds, 0);
+}
+
+TEST(AlignmentConsistency, AReadingFarBelowTheModelsPeakContradictsADeclaredAlignment) {
+  // The check the loop applies before it reports CONVERGED: the final reading, above the far-field
+  // floor, must reach half of what the model expects at the estimated pose and h.
+  BumpModel m;
+  const auto kind = model::SignalKind::kInputCurrent;
+  const double peak = m.expected(kind, 0.0, 0.2);    // 1.0 A
+  const double floor = m.expected(kind, 1.0, 0.2);   // 0.2 A
+  EXPECT_EQ(alignment_inconsistency(m, kind, peak, 0.0, 0.2, 0.5), "");
+  EXPECT_EQ(alignment_inconsistency(m, kind, floor + 0.9 * (peak - floor), 0.0, 0.2, 0.5), "") << "a 10% gain error is no contradiction";
+  const std::string why = alignment_inconsistency(m, kind, floor + 0.01, 0.0, 0.2, 0.5);
+  EXPECT_NE(why.find("I_in is 0.21 A, 1% of the 1 A"), std::string::npos) << why;
+  // Off the peak the expectation is lower, so the same reading can agree there.
+  EXPECT_EQ(alignment_inconsistency(m, kind, 0.5, 0.1, 0.2, 0.5), "");
+  EXPECT_EQ(alignment_inconsistency(m, kind, floor, 0.0, 0.2, 0.0), "") << "0 turns the check off";
+}
+
+TEST_F(LoopTest, HonestReadingsPassTheConsistencyCheckAtFullStrictness) {
+  // The closed loop converges with the check at 0.9: honest readings at the final pose agree.
+  proto.converge_min_fraction = 0.9;
+  loop = std::make_unique<AlignmentLoop>(std::make_shared<BumpModel>(), small_session(), proto, out, 1000);
+  BumpModel plant;
+  run_closed_loop(*this, *loop, {0.55, 0.30}, [&](double r) { return plant.expected(model::SignalKind::kInputCurrent, r, 0.2); });
+  EXPECT_EQ(loop->state(), LoopState::kConverged) << loop->fault_text();
+  // The loop does apply it: a plant 0.5% weaker than the model, judged at 99.9%, is refused.
+  out = FakeOutbox{};
+  proto.converge_min_fraction = 0.999;
+  loop = std::make_unique<AlignmentLoop>(std::make_shared<BumpModel>(), small_session(), proto, out, 1000);
+  run_closed_loop(*this, *loop, {0.55, 0.30}, [&](double r) {
+    return 0.2 + 0.995 * (plant.expected(model::SignalKind::kInputCurrent, r, 0.2) - 0.2);
+  });
+  EXPECT_EQ(loop->state(), LoopState::kFailed);
+  EXPECT_NE(loop->fault_text().find("inconsistent alignment at ("), std::string::npos) << loop->fault_text();
 }
 
 TEST_F(LoopTest, OnMoveSamplesAreStampedWithTheInterpolatedPose) {

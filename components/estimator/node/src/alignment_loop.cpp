@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace ipt::estimator::node {
@@ -240,6 +241,10 @@ void AlignmentLoop::fuse_measurement(double now_s) {
   next_pose_ = d.kind == PlanDecision::Kind::kMove ? d.target : measure_pose_;
   publish_cloud();
   if (d.kind == PlanDecision::Kind::kAligned || session_.converged()) {
+    if (const std::string why = inconsistent_alignment(v); !why.empty()) {
+      fail(why, now_s);
+      return;
+    }
     state_ = LoopState::kConverged;
     const Estimate e = session_.estimate();
     spdlog::info("alignment {} converged after {} moves, {} readings (+{} on the move): best ({:.4f}, {:.4f}) h {:.4f} spread {:.4f} m",
@@ -254,6 +259,40 @@ void AlignmentLoop::fuse_measurement(double now_s) {
   }
   command(GantryCommandKind::kMoveTo, d.target, now_s);
   publish(now_s);
+}
+
+std::string alignment_inconsistency(const model::SignalModel& model, model::SignalKind kind, double measured,
+                                    double r_m, double distal_m, double min_fraction) {
+  if (!(min_fraction > 0.0)) return {};
+  const double floor = model.expected(kind, 1.0, distal_m);
+  const double expected = model.expected(kind, r_m, distal_m);
+  if (!(expected - floor > 1e-9)) return {};
+  const double share = (measured - floor) / (expected - floor);
+  if (share >= min_fraction) return {};
+  const bool current = kind == model::SignalKind::kInputCurrent;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s is %.4g %s, %.0f%% of the %.4g %s the model expects at h %.3f m",
+                current ? "I_in" : "V_Rout", measured, current ? "A" : "V", 100.0 * share, expected,
+                current ? "A" : "V", distal_m);
+  return buf;
+}
+
+std::string AlignmentLoop::inconsistent_alignment(const SignalValues& v) const {
+  const Estimate e = session_.estimate();
+  const double r = std::hypot(measure_pose_.x_m - e.best.x_m, measure_pose_.y_m - e.best.y_m);
+  std::string why;
+  if (v.input_current_a) {
+    why = alignment_inconsistency(session_.model(), model::SignalKind::kInputCurrent, *v.input_current_a, r,
+                                  e.best_h_m, protocol_.converge_min_fraction);
+  }
+  if (why.empty() && v.rectified_voltage_v) {
+    why = alignment_inconsistency(session_.model(), model::SignalKind::kRectifiedVoltage, *v.rectified_voltage_v,
+                                  r, e.best_h_m, protocol_.converge_min_fraction);
+  }
+  if (why.empty()) return why;
+  char where[96];
+  std::snprintf(where, sizeof where, "inconsistent alignment at (%.4f, %.4f) m: ", measure_pose_.x_m, measure_pose_.y_m);
+  return where + why + " (model or receiver mismatch, or a reading of another pose)";
 }
 
 void AlignmentLoop::command(GantryCommandKind kind, const Pose2& target, double now_s) {

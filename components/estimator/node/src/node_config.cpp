@@ -63,6 +63,9 @@ config::Schema estimator_node_schema() {
   s.add_double("protocol.move_timeout_s", 90.0, 1.0, 3600.0, "s", "Acknowledged move until SETTLED (80 cm diagonal at 3 cm/s is 38 s)");
   s.add_double("protocol.gantry_silent_s", 3.0, 0.2, 600.0, "s", "No GantryState at all for this long -> FAILED (the actuator heartbeats at >= 1 Hz)");
   s.add_double("protocol.settle_timeout_s", 30.0, 0.5, 3600.0, "s", "Wait for the first SETTLED state of a run (includes homing)");
+  s.add_double("protocol.converge_min_fraction", 0.5, 0.0, 1.0, "",
+               "A declared alignment whose final reading (above the far-field floor) is below this share of what "
+               "the model expects there fails as inconsistent instead of charging off the coil; 0 = no check");
   s.add_double("protocol.heartbeat_s", 1.0, 0.05, 60.0, "s", "AlignmentEstimate re-published at least this often");
   s.add_int("cloud.points", 300, 0, 2000, "", "Particles per ParticleCloud sample (0 = none)");
   return s;
@@ -127,6 +130,7 @@ ProtocolConfig protocol_config_from(const config::Config& cfg) {
   p.home_if_unknown = cfg.get_bool("gantry.home_if_unknown");
   p.speed_m_s = cfg.get_double("gantry.command_speed_m_s");
   p.heartbeat_s = cfg.get_double("protocol.heartbeat_s");
+  p.converge_min_fraction = cfg.get_double("protocol.converge_min_fraction");
   p.cloud_points = static_cast<int>(cfg.get_int("cloud.points"));
   p.on_move_max_gap_s = cfg.get_double("on_move.max_gap_s");
   p.known_distal_uncertainty_m = cfg.get_double("filter.known_distal_uncertainty_m");

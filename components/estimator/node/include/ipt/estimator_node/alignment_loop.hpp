@@ -64,10 +64,21 @@ struct ProtocolConfig {
   // A mission's single h with a planes/continuous filter: prior h +- this (inside the model's
   // range); 0 = the 2D filter at that h.
   double known_distal_uncertainty_m{0.0};
+  // A declared alignment must agree with the model: the reading at the final pose, above the
+  // model's far-field floor, must be at least this share of what the model expects there at the
+  // estimated h. Below it the belief is wrong (model or receiver mismatch, a sensor reading the
+  // wrong pose) and the run FAILS instead of charging off the coil. 0 = no check.
+  double converge_min_fraction{0.5};
   // Signals requested at each settled pose (from SessionConfig::signal).
   bool request_current{true};
   bool request_voltage{false};
 };
+
+// Whether a reading taken at `r_m` from the estimated receiver agrees with a declared alignment:
+// above the model's far-field floor (its value at 1 m) it must reach `min_fraction` of what the
+// model expects there at `distal_m`. Empty when it does (or the check is off), else why not.
+std::string alignment_inconsistency(const model::SignalModel& model, model::SignalKind kind, double measured,
+                                    double r_m, double distal_m, double min_fraction);
 
 struct StartRequest {
   std::uint64_t mission_id{0};
@@ -169,6 +180,8 @@ class AlignmentLoop {
   void begin_measurement(const Pose2& pose, std::uint64_t gantry_command_id, double now_s);
   void send_request(Pending& p, double now_s);
   void fuse_measurement(double now_s);
+  // Empty when the final reading agrees with a declared alignment, else why not.
+  std::string inconsistent_alignment(const SignalValues& v) const;
   void send_command(double now_s);
   void command(GantryCommandKind kind, const Pose2& target, double now_s);
   void publish(double now_s);
