@@ -2,7 +2,9 @@
 // filters use an empirical model fitted to simulated sweeps, never the plant itself.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <vector>
 
 #include "ipt/estimator/bench/align.hpp"
 #include "ipt/estimator/bench/scenario.hpp"
@@ -45,14 +47,20 @@ TEST(InTheLoop, OursAlignsToMillimetres) {
   Fixture& f = nominal();
   const SessionConfig c = make_variant("ours_i", f.sc, f.info);
   AlignmentSession s(f.info.model);
+  std::vector<double> errors;
   for (int k = 0; k < 8; ++k) {
     const sim::TrialResult r = run_one(f.sc, f.info, c, s, 7, k);
     EXPECT_TRUE(r.aligned) << "trial " << k;
-    EXPECT_LT(r.error_m, 0.006) << "trial " << k << " moves " << r.moves;
+    // Within the stop radius (9 mm): the stopping rule accepts a landing a few millimetres off
+    // when the belief says it is that close; most runs end on a refinement to the mode.
+    EXPECT_LT(r.error_m, c.planner.stop_radius_m) << "trial " << k << " moves " << r.moves;
     EXPECT_LE(r.moves, 6) << "trial " << k;
     EXPECT_GT(r.efficiency_ratio, 0.995) << "trial " << k;
     EXPECT_GT(r.on_move_samples, 0);
+    errors.push_back(r.error_m);
   }
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(0.5 * (errors[3] + errors[4]), 0.003) << "median error";
 }
 
 // 3D with h unknown in 16-30 cm: our continuous-h filter finds h to millimetres, the paper's

@@ -20,20 +20,28 @@ double truth_current(const Pose2& gantry, const Pose2& rx) {
   return AnalyticModel().expected(SignalKind::kInputCurrent, distance_m(gantry, rx), kH);
 }
 
-// "entropy_bonus": the entropy planner as ipt-bench's ours_i uses it (path cost 3, a 1-nat
-// bonus for ending aligned, 7 mm stop radius).
+// "entropy_bonus": the entropy planner with path cost 3, a 1-nat bonus for ending aligned and a
+// 7 mm stop radius (the node's defaults). "entropy_ours": as ipt-bench's ours_i uses it: also
+// mirror-aware, half the remaining distance priced, a 2-nat bonus, 9 mm stop radius.
 SessionConfig ours(const std::string& planner) {
   SessionConfig c;
   c.filter.distal_m = kH;
   c.filter.resampling = ResamplingPolicy::kEss;
   c.filter.move = MoveStep::kMetropolis;
   c.filter.init = InitLayout::kLowDiscrepancy;
-  c.planner.kind = planner == "entropy_bonus" ? "entropy" : planner;
+  c.planner.kind = planner == "entropy_bonus" || planner == "entropy_ours" ? "entropy" : planner;
   c.planner.path_cost_per_m = planner == "entropy" ? 2.0 : 0.5;
   if (planner == "entropy_bonus") {
     c.planner.path_cost_per_m = 3.0;
     c.planner.align_bonus = 1.0;
     c.planner.stop_radius_m = 0.007;
+  }
+  if (planner == "entropy_ours") {
+    c.planner.path_cost_per_m = 3.0;
+    c.planner.mirror_aware = true;
+    c.planner.remaining_path_weight = 0.5;
+    c.planner.align_bonus = 2.0;
+    c.planner.stop_radius_m = 0.009;
   }
   c.fuse_on_move = true;
   c.current_sigma_a = 0.002;
@@ -146,7 +154,8 @@ TEST_P(InfoPlanners, RefinesToConcentratedMode) {
   EXPECT_LT(distance_m(d.target, rx), 0.003);
 }
 
-INSTANTIATE_TEST_SUITE_P(Both, InfoPlanners, ::testing::Values("entropy", "expected_moves", "entropy_bonus"));
+INSTANTIATE_TEST_SUITE_P(Both, InfoPlanners, ::testing::Values("entropy", "expected_moves", "entropy_bonus",
+                                                              "entropy_ours"));
 
 TEST(Planner, RejectsUnknownKind) {
   PlannerConfig c;
@@ -155,6 +164,11 @@ TEST(Planner, RejectsUnknownKind) {
   c.kind = "entropy";
   c.align_bonus = -1.0;
   EXPECT_THROW(make_planner(c), std::invalid_argument);
+  c.align_bonus = 1.0;
+  c.remaining_path_weight = -0.5;
+  EXPECT_THROW(make_planner(c), std::invalid_argument);
+  c.remaining_path_weight = 0.5;
+  EXPECT_NO_THROW(make_planner(c));
 }
 
 TEST(AlignmentSession, ApiContract) {

@@ -1,5 +1,6 @@
 // ipt-bench: the estimator's benchmarks.
 //   ipt-bench align --scenario FILE.yaml [--trials N] [--seed S] [--variants a,b,...] [--json]
+//                   [--trace K] [--per-trial FILE.csv]
 //   ipt-bench update [--seed S] [--particles 1875,100000,1000000] [--seconds T]
 #include <algorithm>
 #include <iostream>
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   a->add_option("--variants", variants, "Comma-separated variant names");
   a->add_flag("--json", json, "Print JSON instead of the table");
   a->add_option("--trace", align.trace_trial, "Print the decisions of this trial to stderr");
+  a->add_option("--per-trial", align.per_trial_csv, "Write one CSV row per trial to this file");
   std::uint64_t update_seed = 1;
   std::vector<std::size_t> sizes = {1875, 100000, 1000000};
   double seconds = 1.0;

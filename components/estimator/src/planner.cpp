@@ -44,6 +44,9 @@ void validate(const PlannerConfig& c) {
     reject("exploit_mass", c.exploit_mass, "in [0, 1]");
   }
   if (!(c.align_bonus >= 0.0)) reject("align_bonus", c.align_bonus, ">= 0");
+  if (!(c.remaining_path_weight >= 0.0)) {
+    reject("remaining_path_weight", c.remaining_path_weight, ">= 0");
+  }
   if (!(c.info_temper > 0.0 && c.info_temper <= 1.0)) {
     reject("info_temper", c.info_temper, "in (0, 1]");
   }
@@ -262,6 +265,23 @@ class InfoPlanner final : public Planner {
     return 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
   }
 
+  // Share of the belief that the mirror image of hypothesis `pos` across the line from -> to
+  // keeps after the move (0 when `pos` is on the line or its image outside the workspace).
+  double mirror_share(const ParticleFilter& f, const Hypotheses& hs, const Pose2& from,
+                      const Pose2& to, double length, const Pose2& pos) const {
+    if (!(length > 0.0)) return 0.0;
+    const double ux = (to.x_m - from.x_m) / length, uy = (to.y_m - from.y_m) / length;
+    const double rx = pos.x_m - from.x_m, ry = pos.y_m - from.y_m;
+    const double along = rx * ux + ry * uy;
+    const double off = -rx * uy + ry * ux;  // signed distance from the line
+    if (2.0 * std::abs(off) <= config_.success_radius_m) return 0.0;
+    const Pose2 mirror{from.x_m + along * ux + off * uy, from.y_m + along * uy - off * ux};
+    if (!f.config().workspace.contains(mirror.x_m, mirror.y_m)) return 0.0;
+    const double dj = density(hs, pos);
+    const double dm = density(hs, mirror);
+    return dj + dm > 0.0 ? dm / (dj + dm) : 0.0;
+  }
+
   // Lower is better. `moves_out` gets the expected number of moves (expected_moves kind).
   double evaluate(const ParticleFilter& f, const Hypotheses& hs, const Pose2& from,
                   const Pose2& to, const SensingPlan& s, double& moves_out) {
@@ -329,6 +349,14 @@ class InfoPlanner final : public Planner {
           const double q = post_[i] / total;
           if (q > 0.0) h -= q * std::log(q);
         }
+        double image_share = 0.0;
+        if (config_.mirror_aware) {
+          image_share = mirror_share(f, hs, from, to, length, hs.pos[j]);
+          if (image_share > 0.0 && image_share < 1.0) {
+            h += -image_share * std::log(image_share) -
+                 (1.0 - image_share) * std::log(1.0 - image_share);
+          }
+        }
         expected_entropy += hs.weight[j] * h;
         if (config_.align_bonus > 0.0) {
           // Chance that this move ends within success_radius_m of the truth j, with j told apart
@@ -340,7 +368,7 @@ class InfoPlanner final : public Planner {
               const double dx = hs.pos[i].x_m - to.x_m, dy = hs.pos[i].y_m - to.y_m;
               if (dx * dx + dy * dy <= succ2) near += post_[i];
             }
-            p1 += hs.weight[j] * near / total;
+            p1 += hs.weight[j] * (1.0 - image_share) * near / total;
           }
         }
         continue;
@@ -381,13 +409,19 @@ class InfoPlanner final : public Planner {
       // The next move (to the mode) brings its own approach samples: ask only for centimetres.
       p2 += hs.weight[j] * share * stop_chance(0.0, sigma2, 8.0 * config_.stop_radius_m);
     }
+    double remaining = 0.0;
+    if (config_.remaining_path_weight > 0.0) {
+      for (std::size_t j = 0; j < m; ++j) remaining += hs.weight[j] * distance_m(to, hs.pos[j]);
+      remaining *= config_.remaining_path_weight;
+    }
     if (entropy_) {
       moves_out = 0.0;
-      return expected_entropy + config_.path_cost_per_m * length - config_.align_bonus * p1;
+      return expected_entropy + config_.path_cost_per_m * (length + remaining) -
+             config_.align_bonus * p1;
     }
     const double moves = 1.0 + (1.0 - p1) * (2.0 - p2);
     moves_out = moves;
-    return moves + config_.path_cost_per_m * length;
+    return moves + config_.path_cost_per_m * (length + remaining);
   }
 
   struct Point {

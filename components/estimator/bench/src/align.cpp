@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iomanip>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -175,16 +176,22 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
   c.fuse_on_move = it->second != 5;
   c.planner.kind = it->second == 4 ? "mls" : it->second == 6 ? "expected_moves" : "entropy";
   // Entropy is in nats: 3 per metre keeps paths short without giving up a move's worth of
-  // information; a bonus of 1 nat for the chance of ending aligned makes the entropy planner end
-  // its moves on a probable mode rather than beside it; a 7 mm stop radius (90 % of the mass)
-  // saves most final refinements and keeps p99 under 1 cm (all tuned on nominal, seed 1, 300-500
-  // trials; see docs/results/alignment.md).
+  // information. The planner counts the mirror ambiguity of a straight move (without it, it
+  // believes a sweep through the middle of a broad belief resolves it, and plans the next move
+  // from that) and prices half the expected distance left from a candidate to the receiver (the
+  // next move travels it). A bonus of 2 nats for the chance of ending aligned makes it end its
+  // moves on a probable mode rather than beside it. A 9 mm stop radius (90 % of the mass) saves
+  // the final refinements that gain a few millimetres and keeps p99 under 1 cm. All tuned on
+  // nominal, seed 1, 300-2000 trials, checked on unknown_h, gain_error and distal_error; see
+  // docs/results/alignment.md.
   if (it->second == 6) {
     c.planner.path_cost_per_m = 0.5;
   } else {
     c.planner.path_cost_per_m = 3.0;
-    c.planner.align_bonus = 1.0;
-    c.planner.stop_radius_m = 0.007;
+    c.planner.mirror_aware = true;
+    c.planner.remaining_path_weight = 0.5;
+    c.planner.align_bonus = 2.0;
+    c.planner.stop_radius_m = 0.009;
   }
   return c;
 }
@@ -292,6 +299,34 @@ void print_trace(const std::string& variant, int trial, const Geometry& geo,
                r.aligned ? "aligned" : "not aligned", r.moves, r.error_m, r.path_m);
 }
 
+// One CSV row of --per-trial: the trial's figures, its geometry, every decision with the length
+// of the move it commanded (mm), and the posterior mode before each decision as
+// mass/spread_mm/error_mm (error: mode to receiver).
+void write_trial_row(std::FILE* csv, const std::string& variant, int trial, const Geometry& geo,
+                     const std::vector<sim::TraceStep>& trace, const sim::TrialResult& r) {
+  std::string decisions, modes;
+  char buf[96];
+  for (const sim::TraceStep& s : trace) {
+    if (!decisions.empty()) {
+      decisions += ' ';
+      modes += ' ';
+    }
+    decisions += s.decision.reason;
+    if (s.decision.kind == PlanDecision::Kind::kMove) {
+      std::snprintf(buf, sizeof buf, ":%.0f", 1000.0 * distance_m(s.pose, s.decision.target));
+      decisions += buf;
+    }
+    std::snprintf(buf, sizeof buf, "%.2f/%.1f/%.1f", s.estimate.mode_mass,
+                  1000.0 * s.estimate.mode_spread_m,
+                  1000.0 * distance_m(s.estimate.mode, geo.receiver));
+    modes += buf;
+  }
+  std::fprintf(csv, "%s,%d,%d,%.4f,%d,%.4f,%.5f,%d,%.5f,%.4f,%.4f,%.4f,%.4f,%s,%s\n",
+               variant.c_str(), trial, r.initially_coupled ? 1 : 0, r.straight_m, r.moves,
+               r.path_m, r.error_m, r.aligned ? 1 : 0, r.h_error_m, geo.start.x_m, geo.start.y_m,
+               geo.receiver.x_m, geo.receiver.y_m, decisions.c_str(), modes.c_str());
+}
+
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -314,6 +349,16 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
   const ModelInfo info = build_filter_model(sc, opt.seed);
   Runner runner(sc);
   std::vector<VariantStats> out;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv_file(nullptr, &std::fclose);
+  if (!opt.per_trial_csv.empty()) {
+    csv_file.reset(std::fopen(opt.per_trial_csv.c_str(), "w"));
+    if (!csv_file) throw std::runtime_error("--per-trial: cannot write " + opt.per_trial_csv);
+  }
+  std::FILE* csv = csv_file.get();
+  if (csv) {
+    std::fprintf(csv, "variant,trial,coupled,straight_m,moves,path_m,error_m,aligned,h_error_m,"
+                      "start_x_m,start_y_m,receiver_x_m,receiver_y_m,decisions,modes\n");
+  }
   for (const std::string& name : opt.variants) {
     const SessionConfig config = make_variant(name, sc, info);
     AlignmentSession session(info.model);
@@ -326,8 +371,10 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
     for (int k = 0; k < opt.trials; ++k) {
       std::vector<sim::TraceStep> trace;
       const bool tracing = k == opt.trace_trial;
-      const sim::TrialResult r = runner.run(config, session, opt.seed, k, tracing ? &trace : nullptr);
+      const sim::TrialResult r =
+          runner.run(config, session, opt.seed, k, tracing || csv ? &trace : nullptr);
       if (tracing) print_trace(name, k, draw_geometry(sc, opt.seed, k), trace, r);
+      if (csv) write_trial_row(csv, name, k, draw_geometry(sc, opt.seed, k), trace, r);
       ++st.trials;
       (r.initially_coupled ? st.initially_coupled : st.initially_uncoupled) += 1;
       moves.push_back(r.moves);

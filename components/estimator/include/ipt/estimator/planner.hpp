@@ -11,7 +11,10 @@
 //                   hypothesis would leave behind: P1 = chance that the move ends aligned,
 //                   P2 = chance that the next move will. E[moves] = 1 + (1 - P1)(2 - P2).
 //   entropy         same prediction, minimises the expected posterior entropy instead (minus
-//                   align_bonus times the chance that the move ends aligned, plus the path cost).
+//                   align_bonus times the chance that the move ends aligned, plus the path cost;
+//                   optionally counting the mirror ambiguity of a straight move, mirror_aware,
+//                   and pricing the expected distance left after the move,
+//                   remaining_path_weight).
 // The two information planners share the stopping rule and the final refinement, both about the
 // belief, not the signal level (the signal is flat at the peak and says little about a few
 // millimetres there):
@@ -49,6 +52,17 @@ struct PlannerConfig {
   // entropy: nats subtracted per unit chance that the move ends aligned (within success_radius_m
   // of the truth, told apart from the rest). 0 = pure information.
   double align_bonus{0.0};
+  // entropy: count the mirror ambiguity of a straight move. Every reading of a move lies on one
+  // line, so a hypothesis off the line and its mirror image across it predict the same readings;
+  // the subsample rarely holds that image, so without this the planner believes a sweep through
+  // the middle of a broad belief resolves it. The image keeps the share of the mass the
+  // posterior density gives it (0 outside the workspace): its binary entropy is added, and the
+  // chance of ending aligned shrinks by it (the rule the expected_moves planner already uses).
+  bool mirror_aware{false};
+  // Lookahead on travel: the move after this one goes from the candidate to the receiver, so a
+  // candidate also pays remaining_path_weight x path cost x its expected distance to the
+  // hypotheses. 0 prices only this move's own length.
+  double remaining_path_weight{0.0};
 };
 
 void validate(const PlannerConfig& config);
