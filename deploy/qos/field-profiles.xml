@@ -163,6 +163,48 @@
     </times>
   </data_reader>
 
+  <!-- record: one sample per finished mission (its final MissionStatus on ipt/MissionRecord),
+       reliable, transient local, keep last 32 per vehicle: a fleet monitor that was down while a
+       vehicle ran several missions gets every one of the last 32 when it comes back (the state
+       topic keeps only the newest). 256 vehicles x 32 records. -->
+  <data_writer profile_name="record_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="record_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
   <!-- field link (NodeData): every sample matters, so KEEP_ALL, but bounded by explicit resource
        limits (8 nodes x 64 chunks = 512 samples; Fast DDS requires max_samples >= instances x
        per-instance): a long outage must not grow memory. When

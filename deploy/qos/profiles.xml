@@ -9,6 +9,8 @@
                   (100 ms, not the 3 s default) so a lost sample is repaired within a few hundred ms.
     state_*       reliable, transient local, keep last 1 per instance: a late joiner sees the current
                   state of every vehicle/node at once.
+    record_*      reliable, transient local, keep last 32 per vehicle: one sample per finished
+                  mission, so a monitor that was down misses none of the last 32.
     field_link_*  reliable, transient local, keep last 64: data that crosses the slow lossy radio
                   backhaul; faster heartbeats and NACK responses, bounded history.
   Resource limits: Fast DDS allows only 10 keyed instances per reader/writer by default, which
@@ -121,6 +123,48 @@
         <max_samples>4096</max_samples>
         <max_instances>4096</max_instances>
         <max_samples_per_instance>1</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>5000000</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
+  <!-- record: one sample per finished mission (its final MissionStatus on ipt/MissionRecord),
+       reliable, transient local, keep last 32 per vehicle: a fleet monitor that was down while a
+       vehicle ran several missions gets every one of the last 32 when it comes back (the state
+       topic keeps only the newest). 256 vehicles x 32 records. -->
+  <data_writer profile_name="record_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>5000000</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="record_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
       </resourceLimitsQos>
     </topic>
     <qos>

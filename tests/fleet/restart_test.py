@@ -18,7 +18,7 @@ def finished(port):
 def main():
     a = h.args(__doc__)
     db = os.path.join(a.workdir, "history.sqlite")
-    vehicles, nodes, missions = 3, 12, 4
+    vehicles, nodes, missions = 3, 12, 6
     sim, truth_path = h.start_sim(a, vehicles=vehicles, nodes=nodes, missions=missions, linger=6)
     mon, port = h.start_monitor(a, "monitor-1", db)
     h.wait_for(lambda: len(finished(port)) >= 2, 90, "two finished missions")
@@ -37,9 +37,13 @@ def main():
     h.check(ns["total"] == nodes, f"all {nodes} nodes known after restart ({ns['total']})")
     h.wait_for(lambda: len(finished(port)) >= 5, 90, "more finished missions")
 
-    # 2: clean stop and restart.
+    # 2: clean stop, and a long outage (25 s): vehicles finish more than one mission while the
+    # monitor is down. The state topic keeps only each vehicle's newest status; the earlier ones
+    # come back from ipt/MissionRecord (the last 32 finished missions per vehicle).
     h.check(h.stop(mon) == 0, "monitor exits 0 on SIGTERM")
-    time.sleep(2.0)
+    down_ns = time.time_ns()
+    time.sleep(25.0)
+    up_ns = time.time_ns()
     mon, port = h.start_monitor(a, "monitor-3", db)
 
     # Let the simulator finish its quota (it lingers until its chunks are acknowledged).
@@ -64,6 +68,14 @@ def main():
     h.check(not wrong, f"every stored outcome matches the simulator ({wrong})")
     extra = [k for k in stored if k not in sim_missions]
     h.check(not extra, f"no mission the simulator did not run ({extra})")
+
+    # Missions that ended during the outage and were not their vehicle's newest when the monitor
+    # came back (the next one had started): the state topic no longer held them.
+    rows = h.db_query(db, "SELECT vehicle_id, started_ns, ended_ns FROM missions ORDER BY vehicle_id, started_ns")
+    hidden = [(v, e) for (v, s0, e), nxt in zip(rows, rows[1:] + [(None, None, None)])
+              if down_ns < e < up_ns and nxt[0] == v and nxt[1] < up_ns]
+    print(f"missions that ended during the 25 s outage behind a newer one: {len(hidden)}")
+    h.check(len(hidden) >= 1, f"missions that finished while the monitor was down, behind newer ones, are stored ({len(hidden)})")
 
     soil = h.db_query(db, "SELECT count(*), count(DISTINCT node_id || '/' || record_id) FROM soil")[0]
     h.check(soil[0] == soil[1], f"soil records unique ({soil[0]} rows)")

@@ -117,6 +117,9 @@ int run_monitor(const MonitorOptions& o, const std::string& profiles_path, int d
   // Readers after the ack writer and ingest: destroyed first, so no callback outlives them.
   FleetReader<MissionStatusPubSubType> r_mission(participant, topics::kMissionStatus, roles::kStateReader, n,
       [&](const MissionStatus& s, std::int64_t t) { feed(to_record(s), t); });
+  // Finished missions, the last 32 per vehicle: those that ran while this monitor was down.
+  FleetReader<MissionStatusPubSubType> r_record(participant, topics::kMissionRecord, roles::kRecordReader, n,
+      [&](const MissionStatus& s, std::int64_t t) { feed(to_record(s), t); });
   FleetReader<AlignmentEstimatePubSubType> r_estimate(participant, topics::kAlignmentEstimate, roles::kStateReader, n,
       [&](const AlignmentEstimate& s, std::int64_t t) { feed(to_record(s), t); });
   FleetReader<ParticleCloudPubSubType> r_cloud(participant, topics::kParticleCloud, roles::kStreamReader, n,

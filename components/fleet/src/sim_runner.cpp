@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -31,6 +32,7 @@ class DdsSink : public Sink {
  public:
   DdsSink(ipt::dds::Participant& p, int n)
       : mission_(p, ipt::dds::topics::kMissionStatus, ipt::dds::roles::kStateWriter, n),
+        record_(p, ipt::dds::topics::kMissionRecord, ipt::dds::roles::kRecordWriter, n),
         estimate_(p, ipt::dds::topics::kAlignmentEstimate, ipt::dds::roles::kStateWriter, n),
         cloud_(p, ipt::dds::topics::kParticleCloud, ipt::dds::roles::kStreamWriter, n),
         gantry_(p, ipt::dds::topics::kGantryState, ipt::dds::roles::kStateWriter, n),
@@ -50,7 +52,16 @@ class DdsSink : public Sink {
       if (stats.writes_refused++ % 1000 == 0) spdlog::warn("DDS refused a write ({} so far)", stats.writes_refused);
     }
   }
-  void write(const MissionUpdate& r) { MissionStatus m; to_msg(r, m); put(mission_, m, r.source_time_ns); }
+  void write(const MissionUpdate& r) {
+    MissionStatus m;
+    to_msg(r, m);
+    put(mission_, m, r.source_time_ns);
+    // Once per mission, as ipt-mission does.
+    if (phase_terminal(r.phase) && recorded_[r.vehicle_id] != r.mission_id) {
+      recorded_[r.vehicle_id] = r.mission_id;
+      put(record_, m, r.source_time_ns);
+    }
+  }
   void write(const EstimateUpdate& r) { AlignmentEstimate m; to_msg(r, m); put(estimate_, m, r.source_time_ns); }
   void write(const CloudUpdate& r) { ParticleCloud m; to_msg(r, m); put(cloud_, m, r.source_time_ns); }
   void write(const GantryUpdate& r) { GantryState m; to_msg(r, m); put(gantry_, m, r.source_time_ns); }
@@ -58,6 +69,8 @@ class DdsSink : public Sink {
   void write(const NodeDataUpdate& r) { NodeData m; to_msg(r, m); put(data_, m, r.source_time_ns); }
 
   FleetWriter<MissionStatusPubSubType> mission_;
+  FleetWriter<MissionStatusPubSubType> record_;
+  std::map<std::string, std::uint64_t> recorded_;  // vehicle -> last mission put on the record topic
   FleetWriter<AlignmentEstimatePubSubType> estimate_;
   FleetWriter<ParticleCloudPubSubType> cloud_;
   FleetWriter<GantryStatePubSubType> gantry_;

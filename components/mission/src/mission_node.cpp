@@ -50,6 +50,7 @@ class DdsOutbox : public Outbox {
   DdsOutbox(dds::Participant& p, std::string vehicle)
       : vehicle_(std::move(vehicle)),
         status_(p, dds::topics::kMissionStatus, dds::roles::kStateWriter),
+        record_(p, dds::topics::kMissionRecord, dds::roles::kRecordWriter),
         control_(p, dds::topics::kAlignmentControl, dds::roles::kCommandWriter),
         gantry_(p, dds::topics::kGantryCommand, dds::roles::kCommandWriter),
         request_(p, dds::topics::kMeasurementRequest, dds::roles::kCommandWriter),
@@ -118,6 +119,11 @@ class DdsOutbox : public Outbox {
     m.result(s.result.substr(0, 63));
     m.error_text(s.error_text.substr(0, 255));
     status_.write(m);
+    // A finished mission goes once onto the record topic too: a fleet monitor that was down while
+    // this vehicle ran several missions still gets each (the state topic keeps only the newest).
+    if (is_final(s.phase) && s.mission_id != 0 && s.mission_id != recorded_mission_id_) {
+      if (record_.write(m)) recorded_mission_id_ = s.mission_id;
+    }
   }
 
  private:
@@ -134,6 +140,8 @@ class DdsOutbox : public Outbox {
 
   std::string vehicle_;
   dds::Writer<msg::MissionStatusPubSubType> status_;
+  dds::Writer<msg::MissionStatusPubSubType> record_;
+  std::uint64_t recorded_mission_id_{0};
   dds::Writer<msg::AlignmentControlPubSubType> control_;
   dds::Writer<msg::GantryCommandPubSubType> gantry_;
   dds::Writer<msg::MeasurementRequestPubSubType> request_;

@@ -56,6 +56,8 @@ inline constexpr const char* kAlignmentEstimate = "ipt/AlignmentEstimate";
 inline constexpr const char* kParticleCloud = "ipt/ParticleCloud";
 inline constexpr const char* kMissionCommand = "ipt/MissionCommand";
 inline constexpr const char* kMissionStatus = "ipt/MissionStatus";
+// MissionStatus type again: the final status of each mission, once (role record).
+inline constexpr const char* kMissionRecord = "ipt/MissionRecord";
 inline constexpr const char* kNodeStatus = "ipt/NodeStatus";
 inline constexpr const char* kNodeData = "ipt/NodeData";
 inline constexpr const char* kNodeDataAck = "ipt/NodeDataAck";
@@ -69,6 +71,8 @@ inline constexpr const char* kCommandWriter = "command_writer";
 inline constexpr const char* kCommandReader = "command_reader";
 inline constexpr const char* kStateWriter = "state_writer";
 inline constexpr const char* kStateReader = "state_reader";
+inline constexpr const char* kRecordWriter = "record_writer";
+inline constexpr const char* kRecordReader = "record_reader";
 inline constexpr const char* kFieldLinkWriter = "field_link_writer";
 inline constexpr const char* kFieldLinkReader = "field_link_reader";
 }  // namespace roles
