@@ -51,6 +51,10 @@ planner:
   stop_radius_m: 0.007
   # Information planners: mass within stop_radius_m that stops range [0.1, 0.999]
   stop_mass: 0.9
+  # entropy: count the mirror ambiguity a straight move leaves (a hypothesis and its image across the path read alike)
+  mirror_aware: true
+  # entropy: share of a candidate's expected remaining distance to the receiver charged as path (0 = this move only) range [0, 10]
+  remaining_path_weight: 0.5
 noise:
   # Std of a settled (averaged) I_in reading [A] range [1e-06, 1] A
   current_sigma_a: 0.003

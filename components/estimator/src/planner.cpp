@@ -410,7 +410,7 @@ class InfoPlanner final : public Planner {
       p2 += hs.weight[j] * share * stop_chance(0.0, sigma2, 8.0 * config_.stop_radius_m);
     }
     double remaining = 0.0;
-    if (config_.remaining_path_weight > 0.0) {
+    if (entropy_ && config_.remaining_path_weight > 0.0) {  // an entropy-planner option only
       for (std::size_t j = 0; j < m; ++j) remaining += hs.weight[j] * distance_m(to, hs.pos[j]);
       remaining *= config_.remaining_path_weight;
     }

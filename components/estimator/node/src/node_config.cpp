@@ -44,6 +44,10 @@ config::Schema estimator_node_schema() {
                "entropy: nats credited per unit chance that a move ends aligned (0 = pure information)");
   s.add_double("planner.stop_radius_m", 0.007, 0.0005, 0.05, "m", "Information planners: posterior mass radius of the stopping rule");
   s.add_double("planner.stop_mass", 0.9, 0.1, 0.999, "", "Information planners: mass within stop_radius_m that stops");
+  s.add_bool("planner.mirror_aware", true,
+             "entropy: count the mirror ambiguity a straight move leaves (a hypothesis and its image across the path read alike)");
+  s.add_double("planner.remaining_path_weight", 0.5, 0.0, 10.0, "",
+               "entropy: share of a candidate's expected remaining distance to the receiver charged as path (0 = this move only)");
   s.add_double("noise.current_sigma_a", 0.003, 1e-6, 1.0, "A", "Std of a settled (averaged) I_in reading");
   s.add_double("noise.voltage_sigma_v", 0.3, 1e-4, 50.0, "V", "Std of a settled V_Rout reading");
   s.add_double("noise.on_move_current_sigma_a", 0.005, 1e-6, 1.0, "A", "Std of one I_in stream sample");
@@ -105,6 +109,8 @@ SessionConfig session_config_from(const config::Config& cfg) {
   s.planner.align_bonus = cfg.get_double("planner.align_bonus");
   s.planner.stop_radius_m = cfg.get_double("planner.stop_radius_m");
   s.planner.stop_mass = cfg.get_double("planner.stop_mass");
+  s.planner.mirror_aware = cfg.get_bool("planner.mirror_aware");
+  s.planner.remaining_path_weight = cfg.get_double("planner.remaining_path_weight");
   s.signal = checked("signal", [&] { return parse_signal_use(cfg.get_string("signal")); });
   s.current_sigma_a = cfg.get_double("noise.current_sigma_a");
   s.voltage_sigma_v = cfg.get_double("noise.voltage_sigma_v");

@@ -61,7 +61,7 @@ struct PlannerConfig {
   bool mirror_aware{false};
   // Lookahead on travel: the move after this one goes from the candidate to the receiver, so a
   // candidate also pays remaining_path_weight x path cost x its expected distance to the
-  // hypotheses. 0 prices only this move's own length.
+  // hypotheses (entropy planner only). 0 prices only this move's own length.
   double remaining_path_weight{0.0};
 };
 
