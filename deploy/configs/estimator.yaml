@@ -46,9 +46,9 @@ planner:
   # Information planners: score per metre of travel (entropy: nats/m; expected_moves: moves/m) [1/m] range [0, 100] 1/m
   path_cost_per_m: 3
   # entropy: nats credited per unit chance that a move ends aligned (0 = pure information) range [0, 100]
-  align_bonus: 1
+  align_bonus: 2
   # Information planners: posterior mass radius of the stopping rule [m] range [0.0005, 0.05] m
-  stop_radius_m: 0.007
+  stop_radius_m: 0.009
   # Information planners: mass within stop_radius_m that stops range [0.1, 0.999]
   stop_mass: 0.9
   # entropy: count the mirror ambiguity a straight move leaves (a hypothesis and its image across the path read alike)

@@ -53,8 +53,8 @@ class MissionTest : public ::testing::Test {
     e.run_state = s;
     e.moves = 5;
     e.readings = 6;
-    e.best = {0.55, 0.30};
-    e.best_h_m = 0.2;
+    e.estimate = {0.55, 0.30};
+    e.estimate_h_m = 0.2;
     e.fault_text = fault;
     m->on_estimate(e, t);
   }

@@ -233,8 +233,8 @@ void MissionMachine::on_estimate(const EstimateObservation& e, double now_s) {
   if (status_.moves != e.moves || status_.readings != e.readings || status_.estimate_spread_m != e.spread_m) changed();
   status_.moves = e.moves;
   status_.readings = e.readings;
-  status_.estimate = e.best;
-  status_.estimate_h_m = e.best_h_m;
+  status_.estimate = e.estimate;
+  status_.estimate_h_m = e.estimate_h_m;
   status_.estimate_spread_m = e.spread_m;
   if (e.run_state == RunState::kFailed) {
     fail("estimator: " + e.fault_text, now_s);
@@ -242,9 +242,9 @@ void MissionMachine::on_estimate(const EstimateObservation& e, double now_s) {
     fail("estimator run cancelled by someone else", now_s);
   } else if (e.run_state == RunState::kConverged) {
     spdlog::info("aligned after {} moves, {} readings: ({:.4f}, {:.4f}) h {:.4f} m, spread {:.4f} m", e.moves,
-                 e.readings, e.best.x_m, e.best.y_m, e.best_h_m, e.spread_m);
+                 e.readings, e.estimate.x_m, e.estimate.y_m, e.estimate_h_m, e.spread_m);
     if (status_.phase == Phase::kCharacterizing) {
-      peak_ = e.best;
+      peak_ = e.estimate;
       plan_sweep();
       next_sweep_point(now_s);
     } else if (kind_ == CommandKind::kAlign) {

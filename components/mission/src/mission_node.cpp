@@ -148,6 +148,12 @@ class DdsOutbox : public Outbox {
   dds::Writer<msg::NodeDataAckPubSubType> ack_;
 };
 
+// The posterior mode is the estimate to act on; an estimator that reports none (mode_mass 0,
+// e.g. before its first reading) gives its best particle.
+Pose mode_or_best(const msg::AlignmentEstimate& e) {
+  return e.mode_mass() > 0.0 ? Pose{e.mode_x_m(), e.mode_y_m()} : Pose{e.best_x_m(), e.best_y_m()};
+}
+
 RunState from_msg(msg::AlignmentRunState s) {
   switch (s) {
     case msg::ALIGNMENT_RUNNING: return RunState::kRunning;
@@ -207,7 +213,8 @@ int run_mission_node(const cli::StandardOptions& options, const config::Config& 
       [&](const msg::AlignmentEstimate& e, const dds::SampleContext&) {
         if (!mine(e.vehicle_id())) return;
         EstimateObservation o{e.mission_id(), from_msg(e.run_state()), e.moves(), e.readings(),
-                              {e.best_x_m(), e.best_y_m()}, e.best_h_m(), e.spread_m(), e.fault_text().to_string()};
+                              mode_or_best(e), e.mode_mass() > 0.0 ? e.mode_h_m() : e.best_h_m(), e.spread_m(),
+                              e.fault_text().to_string()};
         events.post([&machine, o, now] { machine.on_estimate(o, now()); });
       });
   dds::Reader<msg::TransmitterSamplePubSubType> transmitter(

@@ -79,8 +79,7 @@ ModelInfo build_filter_model(const Scenario& sc, std::uint64_t seed) {
 const std::vector<std::string>& known_variants() {
   static const std::vector<std::string> names = {
       "sis2d_i", "sis2d_v", "sis2d_c", "sir2d_i", "sir2d_v", "sis3d_i", "sis3d_v",
-      "ours", "ours_i", "ours_v", "ours_c", "ours_i_mls", "ours_i_settled", "ours_i_expected",
-      "ours_i_node"};
+      "ours", "ours_i", "ours_v", "ours_c", "ours_i_mls", "ours_i_settled", "ours_i_expected"};
   return names;
 }
 
@@ -155,7 +154,7 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
 
   static const std::map<std::string, int> ours = {
       {"ours", 0}, {"ours_i", 1}, {"ours_v", 2}, {"ours_c", 3},
-      {"ours_i_mls", 4}, {"ours_i_settled", 5}, {"ours_i_expected", 6}, {"ours_i_node", 7}};
+      {"ours_i_mls", 4}, {"ours_i_settled", 5}, {"ours_i_expected", 6}};
   const auto it = ours.find(name);
   if (it == ours.end()) {
     std::string all;
@@ -193,12 +192,6 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
     c.planner.remaining_path_weight = 0.5;
     c.planner.align_bonus = 2.0;
     c.planner.stop_radius_m = 0.009;
-  }
-  if (it->second == 7) {
-    // The ipt-estimator node's planner (deploy/configs/estimator.yaml): 1 nat align bonus and a
-    // 7 mm stop radius, since the node reports its highest-weight particle, not the mode.
-    c.planner.align_bonus = 1.0;
-    c.planner.stop_radius_m = 0.007;
   }
   return c;
 }

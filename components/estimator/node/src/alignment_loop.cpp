@@ -279,15 +279,18 @@ std::string alignment_inconsistency(const model::SignalModel& model, model::Sign
 
 std::string AlignmentLoop::inconsistent_alignment(const SignalValues& v) const {
   const Estimate e = session_.estimate();
-  const double r = std::hypot(measure_pose_.x_m - e.best.x_m, measure_pose_.y_m - e.best.y_m);
+  const bool mode = e.mode_mass > 0.0;
+  const Pose2 at = mode ? e.mode : e.best;
+  const double h = mode ? e.mode_h_m : e.best_h_m;
+  const double r = std::hypot(measure_pose_.x_m - at.x_m, measure_pose_.y_m - at.y_m);
   std::string why;
   if (v.input_current_a) {
-    why = alignment_inconsistency(session_.model(), model::SignalKind::kInputCurrent, *v.input_current_a, r,
-                                  e.best_h_m, protocol_.converge_min_fraction);
+    why = alignment_inconsistency(session_.model(), model::SignalKind::kInputCurrent, *v.input_current_a, r, h,
+                                  protocol_.converge_min_fraction);
   }
   if (why.empty() && v.rectified_voltage_v) {
     why = alignment_inconsistency(session_.model(), model::SignalKind::kRectifiedVoltage, *v.rectified_voltage_v,
-                                  r, e.best_h_m, protocol_.converge_min_fraction);
+                                  r, h, protocol_.converge_min_fraction);
   }
   if (why.empty()) return why;
   char where[96];

@@ -71,6 +71,10 @@ class DdsOutbox : public Outbox {
     m.best_x_m(e.estimate.best.x_m);
     m.best_y_m(e.estimate.best.y_m);
     m.best_h_m(e.estimate.best_h_m);
+    m.mode_x_m(e.estimate.mode.x_m);
+    m.mode_y_m(e.estimate.mode.y_m);
+    m.mode_h_m(e.estimate.mode_h_m);
+    m.mode_mass(e.estimate.mode_mass);
     m.mean_x_m(e.estimate.mean.x_m);
     m.mean_y_m(e.estimate.mean.y_m);
     m.mean_h_m(e.estimate.mean_h_m);

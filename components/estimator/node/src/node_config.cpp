@@ -40,9 +40,9 @@ config::Schema estimator_node_schema() {
   s.add_double("planner.mls_stop_m", 0.01, 0.0005, 0.1, "m", "mls: aligned when the best particle is this close");
   s.add_double("planner.path_cost_per_m", 3.0, 0.0, 100.0, "1/m",
                "Information planners: score per metre of travel (entropy: nats/m; expected_moves: moves/m)");
-  s.add_double("planner.align_bonus", 1.0, 0.0, 100.0, "",
+  s.add_double("planner.align_bonus", 2.0, 0.0, 100.0, "",
                "entropy: nats credited per unit chance that a move ends aligned (0 = pure information)");
-  s.add_double("planner.stop_radius_m", 0.007, 0.0005, 0.05, "m", "Information planners: posterior mass radius of the stopping rule");
+  s.add_double("planner.stop_radius_m", 0.009, 0.0005, 0.05, "m", "Information planners: posterior mass radius of the stopping rule");
   s.add_double("planner.stop_mass", 0.9, 0.1, 0.999, "", "Information planners: mass within stop_radius_m that stops");
   s.add_bool("planner.mirror_aware", true,
              "entropy: count the mirror ambiguity a straight move leaves (a hypothesis and its image across the path read alike)");

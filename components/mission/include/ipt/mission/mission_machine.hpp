@@ -119,8 +119,8 @@ struct EstimateObservation {
   RunState run_state{RunState::kIdle};
   std::uint32_t moves{0};
   std::uint32_t readings{0};
-  Pose best;
-  double best_h_m{0.0};
+  Pose estimate;              // the estimator's posterior mode (the estimate to act on)
+  double estimate_h_m{0.0};
   double spread_m{0.0};
   std::string fault_text;
 };
