@@ -196,6 +196,26 @@ TEST_F(LoopTest, AControllerStillStartingIsNotHomedUntilReady) {
   loop->on_gantry_state(g, 1.0);
   ASSERT_EQ(out.commands.size(), 1u);
   EXPECT_EQ(out.commands[0].kind, GantryCommandKind::kHome);
+  // The actuator dies before acknowledging HOME; the run fails. A second run on the same loop
+  // (the node keeps one for its life) against a restarted controller still starting must wait for
+  // ready and then send its own HOME: nothing of the first run's command is left outstanding.
+  for (double t = 1.0; t < 10.0 && loop->running(); t += 0.1) loop->on_tick(t);
+  ASSERT_EQ(loop->state(), LoopState::kFailed);
+  const std::size_t sent = out.commands.size();
+  g.ready = false;
+  loop->on_gantry_state(g, 20.0);
+  loop->on_start(StartRequest{43, "node-1", 0.0, 0.0, 8}, 20.0);
+  for (double t = 20.0; t < 21.0; t += 0.1) {
+    loop->on_gantry_state(g, t);
+    loop->on_tick(t);
+  }
+  EXPECT_EQ(out.commands.size(), sent) << "a command sent to a controller still starting";
+  g.ready = true;
+  loop->on_gantry_state(g, 21.0);
+  ASSERT_EQ(out.commands.size(), sent + 1) << "the second run never homed";
+  EXPECT_EQ(out.commands.back().kind, GantryCommandKind::kHome);
+  EXPECT_NE(out.commands.back().id, out.commands[0].id);
+  EXPECT_TRUE(loop->running()) << loop->fault_text();
 }
 
 // Runs the loop against a stand-in gantry (moves at once) and sensor (answers `signal(r)`, r the
@@ -253,7 +273,7 @@ TEST(AlignmentConsistency, AReadingFarBelowTheModelsPeakContradictsADeclaredAlig
   EXPECT_EQ(alignment_inconsistency(m, kind, peak, 0.0, 0.2, 0.5), "");
   EXPECT_EQ(alignment_inconsistency(m, kind, floor + 0.9 * (peak - floor), 0.0, 0.2, 0.5), "") << "a 10% gain error is no contradiction";
   const std::string why = alignment_inconsistency(m, kind, floor + 0.01, 0.0, 0.2, 0.5);
-  EXPECT_NE(why.find("I_in is 0.21 A, 1% of the 1 A"), std::string::npos) << why;
+  EXPECT_NE(why.find("I_in 0.21 A rose 1% of the model's 0.2->1 A"), std::string::npos) << why;
   // Off the peak the expectation is lower, so the same reading can agree there.
   EXPECT_EQ(alignment_inconsistency(m, kind, 0.5, 0.1, 0.2, 0.5), "");
   EXPECT_EQ(alignment_inconsistency(m, kind, floor, 0.0, 0.2, 0.0), "") << "0 turns the check off";

@@ -245,6 +245,18 @@ TEST_F(MissionTest, ActuatorStillStartingIsWaitedForThenStartsOrFails) {
   EXPECT_NE(m->status().error_text.find("actuator not ready"), std::string::npos) << m->status().error_text;
 }
 
+TEST_F(MissionTest, AStartupHomingCycleIsLeftToTheEstimator) {
+  // GRBL configured to home at start-up reports HOMING while its bring-up runs: the alignment
+  // starts (the estimator waits for SETTLED within its settle timeout) instead of the mission
+  // failing after its shorter start-up wait.
+  gantry(GantryPhase::kHoming, 0, CommandResult::kNone, "", false);
+  estimate(RunState::kIdle, 0);
+  command(CommandKind::kRecharge, 9);
+  m->on_tick(t);
+  EXPECT_EQ(m->phase(), Phase::kAligning);
+  EXPECT_EQ(out.starts.size(), 1u);
+}
+
 TEST_F(MissionTest, ReceiverSamplesGivePowerWhenFresh) {
   start_recharge();
   estimate(RunState::kConverged, m->status().mission_id);

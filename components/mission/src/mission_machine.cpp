@@ -135,7 +135,9 @@ void MissionMachine::check_peers(double now_s) {
   // the start-up allowance before the mission gives up on it.
   const bool faulted = gantry_ok && gantry_->phase == GantryPhase::kFault;
   // A controller still in its bring-up would refuse the first command: it gets the allowance too.
-  const bool starting = gantry_ok && !faulted && !gantry_->ready;
+  // A start-up homing cycle ($H) is not waited for here: the estimator waits for its SETTLED
+  // (protocol.settle_timeout_s covers homing).
+  const bool starting = gantry_ok && !faulted && !gantry_->ready && gantry_->phase != GantryPhase::kHoming;
   if (gantry_ok && estimator_ok && !faulted && !starting) {
     start_alignment(now_s);
     return;

@@ -67,6 +67,12 @@ void AlignmentLoop::on_start(const StartRequest& start, double now_s) {
   on_move_buffer_.clear();
   last_reason_.clear();
   run_started_s_ = now_s;
+  // No command of an earlier run is outstanding in this one (a HOME left unacknowledged by an
+  // actuator that died must neither be re-sent nor block the deferred HOME of this run).
+  command_id_ = 0;
+  command_acked_ = false;
+  command_tries_ = 0;
+  command_kind_ = GantryCommandKind::kMoveTo;
 
   SessionConfig cfg = base_config_;
   if (start.distal_min_m > 0.0 || start.distal_max_m > 0.0) {
@@ -271,9 +277,9 @@ std::string alignment_inconsistency(const model::SignalModel& model, model::Sign
   if (share >= min_fraction) return {};
   const bool current = kind == model::SignalKind::kInputCurrent;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%s is %.4g %s, %.0f%% of the %.4g %s the model expects at h %.3f m",
-                current ? "I_in" : "V_Rout", measured, current ? "A" : "V", 100.0 * share, expected,
-                current ? "A" : "V", distal_m);
+  const char* unit = current ? "A" : "V";
+  std::snprintf(buf, sizeof buf, "%s %.3g %s rose %.0f%% of the model's %.3g->%.3g %s (h %.3f m)",
+                current ? "I_in" : "V_Rout", measured, unit, 100.0 * share, floor, expected, unit, distal_m);
   return buf;
 }
 
@@ -294,8 +300,8 @@ std::string AlignmentLoop::inconsistent_alignment(const SignalValues& v) const {
   }
   if (why.empty()) return why;
   char where[96];
-  std::snprintf(where, sizeof where, "inconsistent alignment at (%.4f, %.4f) m: ", measure_pose_.x_m, measure_pose_.y_m);
-  return where + why + " (model or receiver mismatch, or a reading of another pose)";
+  std::snprintf(where, sizeof where, "inconsistent alignment at (%.3f, %.3f) m: ", measure_pose_.x_m, measure_pose_.y_m);
+  return where + why;
 }
 
 void AlignmentLoop::command(GantryCommandKind kind, const Pose2& target, double now_s) {
