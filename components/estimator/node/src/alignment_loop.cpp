@@ -22,18 +22,6 @@ const char* to_string(LoopState s) {
   return "?";
 }
 
-namespace {
-const char* phase_name(GantryPhase p) {
-  switch (p) {
-    case GantryPhase::kUnknown: return "UNKNOWN";
-    case GantryPhase::kSettled: return "SETTLED";
-    case GantryPhase::kMoving: return "MOVING";
-    case GantryPhase::kHoming: return "HOMING";
-    case GantryPhase::kFault: return "FAULT";
-  }
-  return "?";
-}
-}  // namespace
 
 AlignmentLoop::AlignmentLoop(std::shared_ptr<const model::SignalModel> model, SessionConfig session,
                              ProtocolConfig protocol, Outbox& outbox, std::uint64_t first_id)
@@ -384,7 +372,7 @@ void AlignmentLoop::on_tick(double now_s) {
       }
       if (now_s > settle_deadline_s_) {
         fail(std::string("gantry not SETTLED within ") + std::to_string(static_cast<int>(protocol_.settle_timeout_s)) +
-                 " s (phase " + (gantry_ ? phase_name(gantry_->phase) : "never seen") + ")",
+                 " s (phase " + (gantry_ ? gantry::to_string(gantry_->phase) : "never seen") + ")",
              now_s);
         return;
       }
