@@ -12,6 +12,12 @@
   Numbers were chosen for a link that loses ~30 % of datagrams in bursts, with a round trip of a
   few ms to a few hundred ms: the repair of a lost sample costs about one heartbeat period plus one
   NACK round trip, so the heartbeat period sets the tail latency of everything reliable.
+
+  Resource limits: Fast DDS allows only 10 keyed instances per reader/writer by default. Every role
+  bounds its instances explicitly, as deploy/qos/profiles.xml does (state: 4096 vehicles/nodes;
+  stream, command, field link: 1024), because NodeStatus, ReceiverSample, NodeData and NodeDataAck
+  are keyed by node: an archive that acknowledges every node on one writer fell silent at the
+  11th node before (tests/dds/instances_test.sh runs each role with 300 keys).
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
@@ -70,7 +76,15 @@
        host): ReceiverSample crosses the radio at the node's report period; a deadline miss still
        flags a source that went silent. -->
   <data_writer profile_name="stream_writer">
-    <topic><historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos></topic>
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>5120</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>5</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
@@ -78,7 +92,15 @@
     </qos>
   </data_writer>
   <data_reader profile_name="stream_reader">
-    <topic><historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos></topic>
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>5120</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>5</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
@@ -95,7 +117,15 @@
        stale; after an outage it must not be executed late; the requester has retried by then.
        Depth 32 bounds memory; commands are sparse (one per gantry move). -->
   <data_writer profile_name="command_writer">
-    <topic><historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos></topic>
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>32768</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
     <qos>
       <reliability>
         <kind>RELIABLE</kind>
@@ -112,7 +142,15 @@
     </times>
   </data_writer>
   <data_reader profile_name="command_reader">
-    <topic><historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos></topic>
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>32768</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
@@ -130,7 +168,15 @@
        lease: a writer process that dies or is cut off is reported to readers
        (on_liveliness_changed) within 6 s, the "silent peer becomes a clear fault" rule. -->
   <data_writer profile_name="state_writer">
-    <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>4096</max_samples>
+        <max_instances>4096</max_instances>
+        <max_samples_per_instance>1</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
     <qos>
       <reliability>
         <kind>RELIABLE</kind>
@@ -149,7 +195,15 @@
     </times>
   </data_writer>
   <data_reader profile_name="state_reader">
-    <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>4096</max_samples>
+        <max_instances>4096</max_instances>
+        <max_samples_per_instance>1</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>TRANSIENT_LOCAL</kind></durability>
@@ -206,8 +260,8 @@
   </data_reader>
 
   <!-- field link (NodeData): every sample matters, so KEEP_ALL, but bounded by explicit resource
-       limits (8 nodes x 64 chunks = 512 samples; Fast DDS requires max_samples >= instances x
-       per-instance): a long outage must not grow memory. When
+       limits (1024 nodes x 64 chunks = 65536 samples of at most a few hundred bytes; Fast DDS
+       requires max_samples >= instances x per-instance): a long outage must not grow memory. When
        the limit is hit, write() blocks at most 100 ms and then fails; the bridge keeps the data in
        its SQLite custody store and republishes it later, so nothing is lost and the bridge loop is
        never stalled. Transient local: a fleet reader that reconnects gets what is still queued.
@@ -217,8 +271,8 @@
     <topic>
       <historyQos><kind>KEEP_ALL</kind></historyQos>
       <resourceLimitsQos>
-        <max_samples>512</max_samples>
-        <max_instances>8</max_instances>
+        <max_samples>65536</max_samples>
+        <max_instances>1024</max_instances>
         <max_samples_per_instance>64</max_samples_per_instance>
         <allocated_samples>32</allocated_samples>
       </resourceLimitsQos>
@@ -240,8 +294,8 @@
     <topic>
       <historyQos><kind>KEEP_ALL</kind></historyQos>
       <resourceLimitsQos>
-        <max_samples>512</max_samples>
-        <max_instances>8</max_instances>
+        <max_samples>65536</max_samples>
+        <max_instances>1024</max_instances>
         <max_samples_per_instance>64</max_samples_per_instance>
         <allocated_samples>32</allocated_samples>
       </resourceLimitsQos>

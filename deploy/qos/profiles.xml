@@ -15,7 +15,8 @@
                   backhaul; faster heartbeats and NACK responses, bounded history.
   Resource limits: Fast DDS allows only 10 keyed instances per reader/writer by default, which
   would hide the 11th vehicle or node from a fleet monitor; every role states its instance bound
-  (state: 4096 vehicles/nodes, stream: 1024 sources, command: 256 requesters) explicitly.
+  (state: 4096 vehicles/nodes, stream, command and field link: 1024 each) explicitly; the
+  command bound counts nodes too, since NodeDataAck is keyed by node (tests/dds/instances_test.sh).
   Used on one host and for tests. The multi-host profiles (discovery server, no multicast) live in
   deploy/qos/field-profiles.xml.
 -->
@@ -66,8 +67,8 @@
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
       <resourceLimitsQos>
-        <max_samples>8192</max_samples>
-        <max_instances>256</max_instances>
+        <max_samples>32768</max_samples>
+        <max_instances>1024</max_instances>
         <max_samples_per_instance>32</max_samples_per_instance>
       </resourceLimitsQos>
     </topic>
@@ -84,8 +85,8 @@
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
       <resourceLimitsQos>
-        <max_samples>8192</max_samples>
-        <max_instances>256</max_instances>
+        <max_samples>32768</max_samples>
+        <max_instances>1024</max_instances>
         <max_samples_per_instance>32</max_samples_per_instance>
       </resourceLimitsQos>
     </topic>

@@ -2,7 +2,8 @@
 // that two hosts see each other.
 //   ipt-dds-probe pub --role state --instances 3 --count 5 --linger-s 10
 //   ipt-dds-probe sub --role state --instances 3 --count 5 --timeout-s 10
-// Roles map to topics: stream -> TransmitterSample, command -> GantryCommand, state -> GantryState.
+// Roles map to topics: stream -> TransmitterSample, command -> GantryCommand, state -> GantryState,
+// field_link -> NodeData (keyed by node_id).
 // `sub` exits 0 once it has seen, for every instance, the sample with sequence number --count
 // (and, for stream/command, every sample 1..count); 1 on timeout.
 #include <spdlog/spdlog.h>
@@ -19,6 +20,7 @@
 #include "ipt/common/cli.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/dds/dds.hpp"
+#include "nodePubSubTypes.h"
 #include "sensingPubSubTypes.h"
 
 namespace {
@@ -116,9 +118,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1, 1);
   for (const char* mode : {"pub", "sub"}) {
     CLI::App* sub = app.add_subcommand(mode, std::string(mode) == "pub" ? "publish" : "subscribe");
-    sub->add_option("--role", o.role, "stream | command | state")
-        ->check(CLI::IsMember({"stream", "command", "state"}));
-    sub->add_option("--instances", o.instances, "number of keyed instances")->check(CLI::Range(1, 100));
+    sub->add_option("--role", o.role, "stream | command | state | field_link")
+        ->check(CLI::IsMember({"stream", "command", "state", "field_link"}));
+    sub->add_option("--instances", o.instances, "number of keyed instances")->check(CLI::Range(1, 5000));
     sub->add_option("--count", o.count, "samples per instance")->check(CLI::Range(1, 100000));
     sub->add_option("--period-s", o.period_s, "pause between rounds, s")->check(CLI::Range(0.0, 10.0));
     sub->add_option("--linger-s", o.linger_s, "pub: stay alive after publishing, s");
@@ -163,6 +165,19 @@ int main(int argc, char** argv) {
           p, topics::kGantryCommand, roles::kCommandReader, o, ctx.config, true,
           [](const GantryCommand& s) { return std::string(s.vehicle_id()); },
           [](const GantryCommand& s) { return s.command_id(); });
+    }
+    if (o.role == "field_link") {
+      if (is_pub) {
+        return publish<NodeDataPubSubType>(p, topics::kNodeData, roles::kFieldLinkWriter, o, ctx.config,
+                                           [](NodeData& s, const std::string& id, int n) {
+                                             s.node_id(id);
+                                             s.chunk_id(n);
+                                           });
+      }
+      return subscribe<NodeDataPubSubType>(
+          p, topics::kNodeData, roles::kFieldLinkReader, o, ctx.config, true,
+          [](const NodeData& s) { return std::string(s.node_id()); },
+          [](const NodeData& s) { return std::uint64_t{s.chunk_id()}; });
     }
     if (is_pub) {
       return publish<GantryStatePubSubType>(

@@ -48,7 +48,7 @@ int run_archive(const cli::Context& ctx) {
         if (queue.size() < 100000) queue.push_back(d);
       });
 
-  std::uint64_t fresh_total = 0, dup_total = 0;
+  std::uint64_t fresh_total = 0, dup_total = 0, acks_refused = 0;
   ipt::service::Watchdog watchdog;
   ipt::service::notify_ready("archiving");
   double last_log_s = ipt::time::monotonic_s();
@@ -83,7 +83,16 @@ int run_archive(const cli::Context& ctx) {
       ack.chunk_id(d.chunk_id());
       ack.last_record_id(last);
       ack.acker_id(acker);
-      ack_writer.write(ack);
+      if (!ack_writer.write(ack)) {
+        // The bridge republishes what stays unacknowledged, so this heals itself if it passes;
+        // if it does not, the readings still are on our disk but the node cannot free its store.
+        if (acks_refused++ % 100 == 0) {
+          spdlog::error("archive: DDS refused the ack of {} chunk {} ({} refused so far; resource limits "
+                        "of the command role?)", d.node_id().to_string(), d.chunk_id(), acks_refused);
+        }
+      }
+      spdlog::debug("archive: {} chunk {}: {} new, {} duplicate; acknowledged", d.node_id().to_string(),
+                    d.chunk_id(), fresh, static_cast<std::int64_t>(d.records().size()) - fresh);
     }
     watchdog.kick();
     const double now = ipt::time::monotonic_s();
