@@ -2,6 +2,9 @@
 // energy and ends DONE; every fault ends FAILED with a text naming it; ABORT and duplicates.
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <memory>
+
 #include "ipt/mission/mission_machine.hpp"
 
 namespace ipt::mission {
@@ -273,47 +276,84 @@ TEST_F(MissionTest, ReceiverSamplesGivePowerWhenFresh) {
   EXPECT_NEAR(m->status().received_power_w, 0.4 * 20.0, 1e-9);
 }
 
-TEST(MissionCollect, WithABridgeTheNodeDataIsCollectedAndAcked) {
+// A recharge with a bridge configured, driven up to COLLECTING.
+class MissionCollect : public ::testing::Test {
+ protected:
   struct Box : FakeOutbox {
     std::vector<std::uint32_t> acks;
     void node_data_ack(const std::string&, std::uint32_t chunk, std::uint32_t) override { acks.push_back(chunk); }
   } out;
-  MissionConfig cfg;
-  cfg.bridge = true;
-  cfg.target_energy_j = 1.0;
-  std::int64_t wall = 5;
-  MissionMachine m(cfg, out, ModelHooks{}, [&] { return wall; }, 1);
+  std::unique_ptr<MissionMachine> m;
   double t = 0;
   std::int64_t ns = 0;
-  auto live = [&] {
+  std::int64_t wall = 5;
+
+  void live() {
     GantryObservation g;
     g.phase = GantryPhase::kSettled;
-    m.on_gantry_state(g, t);
+    m->on_gantry_state(g, t);
     ns += 50'000'000;
-    m.on_transmitter(TransmitterObservation{0.5, 40, 20, true, ns}, t);
-    m.on_tick(t);
+    m->on_transmitter(TransmitterObservation{0.5, 40, 20, true, ns}, t);
+    m->on_tick(t);
     t += 0.05;
-  };
-  EstimateObservation idle;
-  m.on_estimate(idle, t);
-  live();
-  m.on_command(Command{1, CommandKind::kRecharge, "", 0, 0, 0, ""}, t);
-  EstimateObservation conv;
-  conv.mission_id = m.status().mission_id;
-  conv.run_state = RunState::kConverged;
-  m.on_estimate(conv, t);
-  ASSERT_EQ(m.phase(), Phase::kCharging);
-  m.on_node_data("node-1", 1, 16, 16, t);  // the node uploads as soon as it has power
-  m.on_node_data("node-9", 7, 16, 16, t);  // another node's data is not this mission's
-  for (int i = 0; i < 40 && m.phase() == Phase::kCharging; ++i) live();
-  ASSERT_EQ(m.phase(), Phase::kCollecting);
-  m.on_node_data("node-1", 1, 16, 16, t);  // duplicate chunk: acked again, counted once
-  m.on_node_data("node-1", 2, 4, 20, t);
-  EXPECT_EQ(m.status().records_collected, 20u);
+  }
+  // Starts the mission; `during_charge` runs once charging has begun (e.g. an early upload).
+  void to_collecting(MissionConfig cfg, const std::function<void()>& during_charge = [] {}) {
+    cfg.bridge = true;
+    cfg.target_energy_j = 1.0;
+    m = std::make_unique<MissionMachine>(cfg, out, ModelHooks{}, [this] { return wall; }, 1);
+    EstimateObservation idle;
+    m->on_estimate(idle, t);
+    live();
+    m->on_command(Command{1, CommandKind::kRecharge, "", 0, 0, 0, ""}, t);
+    EstimateObservation conv;
+    conv.mission_id = m->status().mission_id;
+    conv.run_state = RunState::kConverged;
+    m->on_estimate(conv, t);
+    ASSERT_EQ(m->phase(), Phase::kCharging);
+    during_charge();
+    for (int i = 0; i < 40 && m->phase() == Phase::kCharging; ++i) live();
+    ASSERT_EQ(m->phase(), Phase::kCollecting);
+  }
+};
+
+TEST_F(MissionCollect, WithABridgeTheNodeDataIsCollectedAndAcked) {
+  to_collecting(MissionConfig{}, [&] {
+    m->on_node_data("node-1", 1, 16, 16, t);  // the node uploads as soon as it has power
+    m->on_node_data("node-9", 7, 16, 16, t);  // another node's data is not this mission's
+  });
+  m->on_node_data("node-1", 1, 16, 16, t);  // duplicate chunk: acked again, counted once
+  m->on_node_data("node-1", 2, 4, 20, t);
+  EXPECT_EQ(m->status().records_collected, 20u);
   EXPECT_EQ(out.acks, (std::vector<std::uint32_t>{1, 1, 2}));  // node-9's chunk 7 not acked
-  m.on_node_status("node-1", 0, t);
-  EXPECT_EQ(m.phase(), Phase::kDone);
-  EXPECT_EQ(m.status().result, "aligned+charged+collected");
+  m->on_node_status("node-1", 0, t);
+  EXPECT_EQ(m->phase(), Phase::kDone);
+  EXPECT_EQ(m->status().result, "aligned+charged+collected");
+}
+
+TEST_F(MissionCollect, ANodeThatKeepsItsReadingsFailsTheCollectSayingWhatArrived) {
+  MissionConfig cfg;
+  cfg.collect_timeout_s = 2.0;
+  to_collecting(cfg);
+  m->on_node_data("node-1", 1, 16, 16, t);
+  // The node keeps reporting, but never frees its store (its acknowledgements are lost).
+  for (int i = 0; i < 60 && m->phase() == Phase::kCollecting; ++i) {
+    m->on_node_status("node-1", 20, t);
+    live();
+  }
+  ASSERT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("node node-1 still holds 20 readings"), std::string::npos)
+      << m->status().error_text;
+  EXPECT_NE(m->status().error_text.find("16 received"), std::string::npos) << m->status().error_text;
+}
+
+TEST_F(MissionCollect, ANodeNeverHeardFailsTheCollectSayingNothingCame) {
+  MissionConfig cfg;
+  cfg.collect_timeout_s = 2.0;
+  to_collecting(cfg);
+  for (int i = 0; i < 60 && m->phase() == Phase::kCollecting; ++i) live();
+  ASSERT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("nothing from node node-1"), std::string::npos) << m->status().error_text;
 }
 
 }  // namespace

@@ -465,9 +465,18 @@ void MissionMachine::on_tick(double now_s) {
         return;
       }
       if (now_s - phase_started_s_ > cfg_.collect_timeout_s) {
-        fail("collect: nothing from node " + status_.node_id + " over the field link within " +
-                 fmt_s(cfg_.collect_timeout_s) + " (charge was delivered)",
-             now_s);
+        if (chunks_seen_.empty()) {
+          fail("collect: nothing from node " + status_.node_id + " over the field link within " +
+                   fmt_s(cfg_.collect_timeout_s) + " (charge was delivered)",
+               now_s);
+        } else {
+          fail("collect: node " + status_.node_id + " still holds " +
+                   (stored_records_ ? std::to_string(*stored_records_) : std::string("an unknown number of")) +
+                   " readings after " + fmt_s(cfg_.collect_timeout_s) + " (" +
+                   std::to_string(status_.records_collected) +
+                   " received; acknowledgements not reaching it?; charge was delivered)",
+               now_s);
+        }
         return;
       }
     }
