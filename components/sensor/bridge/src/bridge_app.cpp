@@ -154,7 +154,8 @@ class DdsOutputs : public BridgeOutputs {
         desk_(desk),
         receiver_(p, ipt::dds::topics::kReceiverSample, ipt::dds::roles::kStreamWriter),
         status_(p, ipt::dds::topics::kNodeStatus, ipt::dds::roles::kStateWriter),
-        data_(p, ipt::dds::topics::kNodeData, ipt::dds::roles::kFieldLinkWriter) {}
+        data_(p, ipt::dds::topics::kNodeData, ipt::dds::roles::kFieldLinkWriter,
+              {[](int n) { spdlog::info("bridge: NodeData readers matched: {}", n); }, {}}) {}
 
   void status(const StatusEvent& e) override {
     ipt::msg::ReceiverSample r;
@@ -306,7 +307,8 @@ int run_bridge(const cli::Context& ctx) {
       [&](const ipt::msg::NodeDataAck& a, const ipt::dds::SampleContext&) {
         std::lock_guard<std::mutex> lock(ack_mutex);
         if (acks.size() < 100000) acks.push_back({a.node_id().to_string(), a.acker_id().to_string(), a.chunk_id(), a.last_record_id()});
-      });
+      },
+      {[](int n) { spdlog::info("bridge: NodeDataAck writers matched: {}", n); }, {}, {}});
 
   ipt::service::Watchdog watchdog;
   ipt::service::notify_ready("bridging " + cfg.get_string("transport.backend"));

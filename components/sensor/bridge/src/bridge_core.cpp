@@ -98,6 +98,7 @@ void BridgeCore::on_uplink(const std::uint8_t* data, std::size_t size, const RxM
   const auto fresh = store_.insert(node, chunk_id, chunk.records, now_ns);
   counters_.records_new += fresh.size();
   counters_.records_duplicate += chunk.records.size() - fresh.size();
+  spdlog::debug("bridge: {} chunk {} with {} readings, {} new", node, chunk_id, chunk.records.size(), fresh.size());
   // The fleet may already hold some of these (the node lost our ack): ack them again now.
   const auto acked = store_.acked_in(node, chunk.first_record_id(), chunk.last_record_id());
   if (!acked.empty()) send_acks(node, f.node_id, acked);
@@ -149,6 +150,8 @@ void BridgeCore::on_ack(const std::string& node, std::uint32_t chunk_id, std::ui
     return;
   }
   published_ns_.erase({node, chunk_id});
+  spdlog::debug("bridge: {} chunk {} acknowledged by '{}': {} readings acked down", node, chunk_id, acker_id,
+                ids.size());
   send_acks(node, radio_id, ids);
 }
 

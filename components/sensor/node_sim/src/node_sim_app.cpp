@@ -294,12 +294,23 @@ int run_node_sim(const cli::Context& ctx) {
   ipt::service::Watchdog watchdog;
   ipt::service::notify_ready("node " + std::to_string(node_id) + " up");
   double last_log_s = ipt::time::monotonic_s();
+  bool gantry_heard = false;  // logged on change: discovery over a lossy link can take seconds
   while (!ipt::shutdown::requested()) {
     const double now = ipt::time::monotonic_s();
     double rect_v = 0.0;
     {
       std::lock_guard<std::mutex> lock(pose.mutex);
       const bool near = now - pose.heard_s < state_timeout_s;
+      if (near != gantry_heard) {
+        gantry_heard = near;
+        if (near) {
+          spdlog::info("node-sim: GantryState of {} received: gantry at ({:.4f}, {:.4f}) m", vehicle, pose.x_m,
+                       pose.y_m);
+        } else {
+          spdlog::warn("node-sim: no GantryState of {} for {:.1f} s: the plant sees no transmitter", vehicle,
+                       state_timeout_s);
+        }
+      }
       const bool inverter_known = now - pose.inverter_heard_s < state_timeout_s;
       const bool on = inverter_known ? pose.inverter == 1 : !require_inverter;
       if (near && on) rect_v = source->rectified_voltage_v(pose.x_m, pose.y_m);

@@ -92,6 +92,8 @@ std::vector<SimNode::Uplink> SimNode::step(double now_s, std::uint32_t unix_s,
         f.sent_s = now_s;
         ++f.tries;
         ++stats_.chunk_retries;
+        spdlog::debug("node {}: chunk {} unacknowledged after {:.1f} s, try {}", store_.node_id(), first,
+                      upload_.ack_timeout_s, f.tries);
         radio::DataChunk c{std::move(recs)};
         frame = radio::encode(radio::Frame{store_.node_id(), seq16, c});
         break;
@@ -124,6 +126,8 @@ std::vector<SimNode::Uplink> SimNode::step(double now_s, std::uint32_t unix_s,
       if (uni(rng) < radio_.corrupt_probability) {
         u.bytes[std::uniform_int_distribution<std::size_t>(0, u.bytes.size() - 1)(rng)] ^= 0x5A;
       }
+      spdlog::debug("node {}: uplink {} ({} bytes, {:.3f} s on air){}", store_.node_id(), f_cnt, frame.size(),
+                    airtime, lost ? " lost" : "");
       if (lost) {
         ++stats_.frames_lost;
       } else {
@@ -143,6 +147,7 @@ std::vector<SimNode::Uplink> SimNode::step(double now_s, std::uint32_t unix_s,
 void SimNode::on_downlink(const std::vector<std::uint8_t>& bytes, std::mt19937_64& rng) {
   if (down_channel_.lose(rng)) {
     ++stats_.downlinks_lost;
+    spdlog::debug("node {}: downlink lost on the radio", store_.node_id());
     return;
   }
   radio::Frame f;
@@ -156,6 +161,8 @@ void SimNode::on_downlink(const std::vector<std::uint8_t>& bytes, std::mt19937_6
   ++stats_.downlinks_received;
   const auto& ack = std::get<radio::Ack>(f.payload);
   const std::size_t n = store_.remove_range(ack.first_record_id, ack.last_record_id);
+  spdlog::debug("node {}: ack {}..{} removes {} readings", store_.node_id(), ack.first_record_id,
+                ack.last_record_id, n);
   for (auto it = in_flight_.begin(); it != in_flight_.end();) {
     // Any overlap ends the chunk's flight: what is left of it is chunked again.
     const bool overlap = it->first <= ack.last_record_id && it->second.last >= ack.first_record_id;
