@@ -144,6 +144,9 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
       c.filter.distal_mode = DistalMode::kPlanes;
       distal_prior(sc, info, c.filter.distal_lo_m, c.filter.distal_hi_m);
       c.filter.distal_planes = 5;
+      // Section 2.2.3: keeping the 2D spread in a full 3D cloud would take N^(3/2) particles, so
+      // the particles go on discrete h planes instead; each plane keeps the 2D filter's spread.
+      c.filter.particles = sc.particles * c.filter.distal_planes;
     } else if (name.compare(3, 2, "2d") == 0) {
       c.filter.distal_mode = DistalMode::kFixed;
     } else {
