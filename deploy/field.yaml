@@ -6,10 +6,11 @@
 # On each host:   ipt-launch deploy/field.yaml --host <vehicle|gantry|gateway|fleet>
 # or install the systemd units of deploy/systemd/ (docs/field-link.md has the procedure).
 # Addresses: IPT_DS_ADDRESS is the fleet host's address on the field network; it must match the
-# RemoteServer locator in qos/field-profiles.xml (10.77.0.4 by default).
+# RemoteServer locator of field:ipt_participant in qos/profiles.xml (10.77.0.4 by default).
 version: 1
 defaults:
-  profiles: qos/field-profiles.xml   # discovery-server client, UDP only, tuned field roles
+  profiles: qos/profiles.xml
+  env: {IPT_QOS_SET: field}   # its "field" set: discovery-server client, UDP only, tuned field roles
   stop_timeout_s: 5
   restart: {policy: on-failure, max_restarts: 10, delay_s: 2}   # never after exit 78/64
 components:

@@ -17,10 +17,29 @@
   would hide the 11th vehicle or node from a fleet monitor; every role states its instance bound
   (state: 4096 vehicles/nodes, stream, command and field link: 1024 each) explicitly; the
   command bound counts nodes too, since NodeDataAck is keyed by node (tests/dds/instances_test.sh).
-  Used on one host and for tests. The multi-host profiles (discovery server, no multicast) live in
-  deploy/qos/field-profiles.xml.
+  Two sets of the same roles live in this one file, chosen per process by the command-line option qos-set (or
+  $IPT_QOS_SET), never by editing code:
+    (default)  one host and the tests: simple discovery, shared memory + UDP; names as above.
+    field      the multi-host field deployment: discovery server, no multicast, UDP only, tuned
+               for a lossy backhaul; every name prefixed "field:" (field:ipt_participant,
+               field:command_writer, ...). Its own notes are at the start of that section.
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <!-- UDPv4 only. No shared memory: the hosts are separate machines, and in the namespace tests
+         SHM would bypass the (lossy) network between namespaces on one kernel. maxMessageSize
+         1400 keeps every datagram below a typical tunnel/radio MTU: an IP-fragmented 64 kB
+         datagram is lost whenever any fragment is, whereas RTPS DATA_FRAGs are repaired one by one. -->
+    <transport_descriptor>
+      <transport_id>field_udp</transport_id>
+      <type>UDPv4</type>
+      <maxMessageSize>1400</maxMessageSize>
+      <sendBufferSize>262144</sendBufferSize>
+      <receiveBufferSize>262144</receiveBufferSize>
+      <non_blocking_send>true</non_blocking_send>
+    </transport_descriptor>
+  </transport_descriptors>
+
   <participant profile_name="ipt_participant" is_default_profile="true">
     <rtps>
       <builtin>
@@ -211,5 +230,304 @@
     <times>
       <heartbeatResponseDelay><sec>0</sec><nanosec>10000000</nanosec></heartbeatResponseDelay>
     </times>
+  </data_reader>
+
+  <!-- ======================= QoS set "field" ======================= -->
+  <!--
+    QoS roles for the multi-host field deployment (vehicle, gantry controller, field gateway, fleet
+    office) over a slow, lossy backhaul with no reliable multicast. Same profile names as
+    the default set, prefixed "field:", so a component switches with the option `qos-set field` (or
+    IPT_QOS_SET=field) and no code change.
+  
+    Discovery goes through a Fast DDS discovery server (`fastdds discovery -i 0 -l <ip> -p 11811`).
+    The address below is the fleet host of deploy/field.yaml (10.77.0.4): change it in one place,
+    the RemoteServer locator of field:ipt_participant, for another site. The tests copy this file
+    and substitute it.
+  
+    Numbers were chosen for a link that loses ~30 % of datagrams in bursts, with a round trip of a
+    few ms to a few hundred ms: the repair of a lost sample costs about one heartbeat period plus one
+    NACK round trip, so the heartbeat period sets the tail latency of everything reliable.
+  
+    Resource limits: Fast DDS allows only 10 keyed instances per reader/writer by default. Every role
+    bounds its instances explicitly, as the default set does (state: 4096 vehicles/nodes;
+    stream, command, field link: 1024), because NodeStatus, ReceiverSample, NodeData and NodeDataAck
+    are keyed by node: an archive that acknowledges every node on one writer fell silent at the
+    11th node before (tests/dds/instances_test.sh runs each role with 300 keys).
+  -->
+
+
+  <participant profile_name="field:ipt_participant" is_default_profile="true">
+    <rtps>
+      <userTransports><transport_id>field_udp</transport_id></userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+      <builtin>
+        <!-- Multicast is not carried by the field radios/VPN: never use it, not even for the
+             builtin endpoints (unicast locators only). -->
+        <avoid_builtin_multicast>true</avoid_builtin_multicast>
+        <discovery_config>
+          <!-- CLIENT of the discovery server: all discovery traffic is unicast to/from it. -->
+          <discoveryProtocol>CLIENT</discoveryProtocol>
+          <discoveryServersList>
+            <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+              <metatrafficUnicastLocatorList>
+                <locator><udpv4><address>10.77.0.4</address><port>11811</port></udpv4></locator>
+              </metatrafficUnicastLocatorList>
+            </RemoteServer>
+          </discoveryServersList>
+          <!-- Ping the server every 500 ms until it answers (default 450 ms): on a lossy link the
+               first pings are often lost; this bounds start-up discovery to a few seconds. -->
+          <clientAnnouncementPeriod><sec>0</sec><nanosec>500000000</nanosec></clientAnnouncementPeriod>
+          <!-- Announcements for slow discovery: 5 quick announcements 200 ms apart at start-up so a
+               30 % loss still gets one through within ~1 s (P(all 5 lost) = 0.3^5 = 0.2 %). -->
+          <initialAnnouncements>
+            <count>5</count>
+            <period><sec>0</sec><nanosec>200000000</nanosec></period>
+          </initialAnnouncements>
+          <!-- A peer is declared gone after 20 s of silence; it announces every 2 s, so ten
+               consecutive announcements must be lost before a live peer is dropped by mistake
+               (0.3^10 ~ 6e-6), while a dead one is noticed well within a mission step. -->
+          <leaseDuration><sec>20</sec></leaseDuration>
+          <leaseAnnouncement><sec>2</sec></leaseAnnouncement>
+        </discovery_config>
+      </builtin>
+    </rtps>
+  </participant>
+
+  <!-- stream: newest sample wins; never repaired, so best effort. Deadline 5 s (not 1 s as on one
+       host): ReceiverSample crosses the radio at the node's report period; a deadline miss still
+       flags a source that went silent. -->
+  <data_writer profile_name="field:stream_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>5120</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>5</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>5</sec></period></deadline>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="field:stream_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>5120</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>5</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>5</sec></period></deadline>
+    </qos>
+  </data_reader>
+
+  <!-- command: reliable, volatile, answered by id (requesters retry with the same id, so a
+       duplicate is harmless). Heartbeat 100 ms instead of the 3 s default: with 30 % loss the
+       p95 delivery needs about three repair rounds, ~3 x (100 ms + RTT) < 1 s (measured by
+       tests/field: test_field_qos_latency). NACKs answered at once (nackResponseDelay 0) and
+       readers answer heartbeats at once: on a lossy link waiting to batch only adds latency.
+       Lifespan 5 s: a setpoint (MOVE_TO, a measurement request, an ack) older than that is
+       stale; after an outage it must not be executed late; the requester has retried by then.
+       Depth 32 bounds memory; commands are sparse (one per gantry move). -->
+  <data_writer profile_name="field:command_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>32768</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability>
+        <kind>RELIABLE</kind>
+        <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
+      </reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <lifespan><duration><sec>5</sec></duration></lifespan>
+    </qos>
+    <times>
+      <initialHeartbeatDelay><sec>0</sec><nanosec>5000000</nanosec></initialHeartbeatDelay>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+      <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
+    </times>
+  </data_writer>
+  <data_reader profile_name="field:command_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>32768</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <lifespan><duration><sec>5</sec></duration></lifespan>
+    </qos>
+    <times>
+      <initialAcknackDelay><sec>0</sec><nanosec>5000000</nanosec></initialAcknackDelay>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
+  <!-- state: reliable, transient local, last value per instance so a late joiner or a peer back
+       from an outage gets the current state at once. Heartbeat 200 ms (state changes matter less
+       urgently than commands, and there is one per instance). Liveliness AUTOMATIC with a 6 s
+       lease: a writer process that dies or is cut off is reported to readers
+       (on_liveliness_changed) within 6 s, the "silent peer becomes a clear fault" rule. -->
+  <data_writer profile_name="field:state_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>4096</max_samples>
+        <max_instances>4096</max_instances>
+        <max_samples_per_instance>1</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability>
+        <kind>RELIABLE</kind>
+        <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
+      </reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      <liveliness>
+        <kind>AUTOMATIC</kind>
+        <lease_duration><sec>6</sec></lease_duration>
+        <announcement_period><sec>2</sec></announcement_period>
+      </liveliness>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="field:state_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>4096</max_samples>
+        <max_instances>4096</max_instances>
+        <max_samples_per_instance>1</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      <liveliness>
+        <kind>AUTOMATIC</kind>
+        <lease_duration><sec>6</sec></lease_duration>
+      </liveliness>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
+  <!-- record: one sample per finished mission (its final MissionStatus on ipt/MissionRecord),
+       reliable, transient local, keep last 32 per vehicle: a fleet monitor that was down while a
+       vehicle ran several missions gets every one of the last 32 when it comes back (the state
+       topic keeps only the newest). 256 vehicles x 32 records. -->
+  <data_writer profile_name="field:record_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="field:record_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
+  <!-- field link (NodeData): every sample matters, so KEEP_ALL, but bounded by explicit resource
+       limits (1024 nodes x 64 chunks = 65536 samples of at most a few hundred bytes; Fast DDS
+       requires max_samples >= instances x per-instance): a long outage must not grow memory. When
+       the limit is hit, write() blocks at most 100 ms and then fails; the bridge keeps the data in
+       its SQLite custody store and republishes it later, so nothing is lost and the bridge loop is
+       never stalled. Transient local: a fleet reader that reconnects gets what is still queued.
+       Heartbeat 250 ms: chunks come at radio pace (seconds), so this is cheap and repairs a loss
+       well before the next chunk. -->
+  <data_writer profile_name="field:field_link_writer">
+    <topic>
+      <historyQos><kind>KEEP_ALL</kind></historyQos>
+      <resourceLimitsQos>
+        <max_samples>65536</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>64</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability>
+        <kind>RELIABLE</kind>
+        <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
+      </reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>250000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+    </times>
+    <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+  </data_writer>
+  <data_reader profile_name="field:field_link_reader">
+    <topic>
+      <historyQos><kind>KEEP_ALL</kind></historyQos>
+      <resourceLimitsQos>
+        <max_samples>65536</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>64</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+    </times>
+    <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
   </data_reader>
 </profiles>

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every ipt-* executable in BIN_DIR answers --help and --version (exit 0), rejects an unknown flag
-# (exit 64) and an invalid config file (exit 78) with a message naming the problem.
+# or a malformed --qos-set (exit 64), and an invalid config file or a QoS set the profiles file does
+# not define (exit 78), with a message naming the problem.
 set -u
 bin_dir=${1:?usage: cli_convention_test.sh BIN_DIR}
 tmp=$(mktemp -d)
@@ -18,11 +19,18 @@ for exe in "$bin_dir"/ipt-*; do
   if [ $rc -ne 0 ] || ! grep -q "$name" "$tmp/out"; then echo "FAIL $name --version: exit $rc: $(cat "$tmp/out")"; fail=1; fi
   timeout 10 "$exe" --no-such-flag-xyz > "$tmp/out" 2>&1; rc=$?
   [ $rc -eq 64 ] || { echo "FAIL $name unknown flag: exit $rc (want 64)"; fail=1; }
+  timeout 10 "$exe" --qos-set Bad-Name > "$tmp/out" 2>&1; rc=$?
+  if [ $rc -ne 64 ] || ! grep -q "Bad-Name" "$tmp/out"; then echo "FAIL $name bad --qos-set: exit $rc (want 64 naming it)"; fail=1; fi
   # Tools with subcommands need one after the top-level options: take the first listed.
   sub=$(timeout 10 "$exe" --help 2>/dev/null | awk '/^Subcommands:/{f=1;next} f&&NF{print $1; exit}')
   timeout 10 "$exe" --config "$tmp/bad.yaml" $sub > "$tmp/out" 2>&1; rc=$?
   if [ $rc -ne 78 ] || ! grep -q "this_key_does_not_exist_anywhere" "$tmp/out"; then
     echo "FAIL $name invalid config: exit $rc (want 78 naming the key): $(head -c 300 "$tmp/out")"; fail=1
+  fi
+  # A QoS set the profiles file does not define refuses to start (78), naming it.
+  timeout 10 "$exe" --qos-set nosuchset $sub > "$tmp/out" 2>&1; rc=$?
+  if [ $rc -ne 78 ] || ! grep -q "nosuchset:ipt_participant" "$tmp/out"; then
+    echo "FAIL $name unknown --qos-set: exit $rc (want 78 naming it): $(head -c 300 "$tmp/out")"; fail=1
   fi
   # A --set override is validated like the file: an unknown key refuses to start.
   if timeout 10 "$exe" --help 2>/dev/null | grep -q -- "--set"; then

@@ -11,16 +11,16 @@ add_test(NAME dds_smoke_state_late_joiner
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh ${CMAKE_BINARY_DIR}/bin ${_profiles} state ${_domain} late)
 set_tests_properties(dds_smoke_state_late_joiner PROPERTIES TIMEOUT 60 LABELS "dds")
 
-# Every role of both profiles files carries more keyed instances than Fast DDS's default of 10
-# (domains 130-139).
+# Every role of both QoS sets of the profiles file carries more keyed instances than Fast DDS's
+# default of 10 (domains 130-139).
 set(_domain 130)
 set(_port 11901)
-foreach(_file profiles field-profiles)
+foreach(_set default field)
   foreach(role stream command state field_link)
-    add_test(NAME dds_instances_${_file}_${role}
+    add_test(NAME dds_instances_${_set}_${role}
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/instances_test.sh ${CMAKE_BINARY_DIR}/bin
-              ${CMAKE_SOURCE_DIR}/deploy/qos/${_file}.xml ${role} ${_domain} 300 ${_port})
-    set_tests_properties(dds_instances_${_file}_${role} PROPERTIES TIMEOUT 90 LABELS "dds" SKIP_RETURN_CODE 77)
+              ${_profiles} ${_set} ${role} ${_domain} 300 ${_port})
+    set_tests_properties(dds_instances_${_set}_${role} PROPERTIES TIMEOUT 90 LABELS "dds" SKIP_RETURN_CODE 77)
     math(EXPR _domain "${_domain} + 1")
     math(EXPR _port "${_port} + 1")
   endforeach()

@@ -12,7 +12,7 @@ endif()
 if(TARGET ipt_idl)
   ipt_gtest(test_field_qos_latency SOURCES qos_latency_test.cpp LIBS ipt_idl fastrtps fastcdr TIMEOUT 170 LABELS "field;dds")
   target_compile_definitions(test_field_qos_latency PRIVATE
-    IPT_FIELD_PROFILES_PATH="${CMAKE_SOURCE_DIR}/deploy/qos/field-profiles.xml")
+    IPT_FIELD_PROFILES_PATH="${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml")
 endif()
 
 # Process tests (tier 4). Domains 80-99 belong to the field link tests.
@@ -31,14 +31,14 @@ endif()
 if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
   add_test(NAME field_netns_outage
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_test.sh ${_field_bin}
-            ${CMAKE_SOURCE_DIR}/deploy/qos/field-profiles.xml 84 60)
+            ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml 84 60)
   set_tests_properties(field_netns_outage PROPERTIES TIMEOUT 200 LABELS "field;root" SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE)
 endif()
 if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive AND TARGET ipt-mission)
   add_test(NAME field_netns_mission
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_mission_test.sh ${_field_bin}
-            ${CMAKE_SOURCE_DIR}/deploy/qos/field-profiles.xml 85)
+            ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml 85)
   set_tests_properties(field_netns_mission PROPERTIES TIMEOUT 400 LABELS "field;root" SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE)
 endif()

@@ -4,7 +4,7 @@
 # (collect.bridge=true); gantry: ipt-actuator (sim); gateway: ipt-node-sim (IPT plant at the hidden
 # receiver, serial modem pty) + ipt-bridge; fleet: fastdds discovery + ipt-node-archive, and
 # ipt-missionctl sending MISSION_RECHARGE. Multicast is dropped everywhere; QoS from
-# deploy/qos/field-profiles.xml. Run A without loss (node-1), run B with 30 % of packets dropped on
+# set "field" of deploy/qos/profiles.xml. Run A without loss (node-1), run B with 30 % of packets dropped on
 # the gateway link (node-2, same seeded store); before each, the gateway's node sim and bridge
 # are given (up to 90 s) to discover the vehicle and the fleet, as on a site where the gateway is
 # up long before a vehicle comes. Checks: both missions DONE, every stored reading of
@@ -30,9 +30,9 @@ trap 'field_cleanup; netns_teardown; [ "${KEEP:-0}" = 1 ] || rm -rf "$FIELD_WORK
 trap 'exit 1' INT TERM
 netns_setup
 netns_loss 0
-profiles="$FIELD_WORK/field-profiles.xml"
+profiles="$FIELD_WORK/profiles.xml"
 netns_profiles "$field_profiles" "$profiles"
-common=(--profiles "$profiles" --domain "$DOMAIN" --log-level info)
+common=(--profiles "$profiles" --qos-set field --domain "$DOMAIN" --log-level info)
 cfg="$root/deploy/configs"
 rx=0.55; ry=0.30
 
@@ -88,7 +88,7 @@ run_mission() {  # radio id, loss
   field_wait 90 gateway_discovered "$id" || { field_log "run $id: gateway components did not discover the others"; return 1; }
   field_log "run $id: gateway components discovered the vehicle and the fleet after $(( SECONDS - t0 )) s"
   field_log "run $id: loss $loss on the gateway link, recharge of node-$id"
-  in_ns fleet timeout 80 "$bin/ipt-missionctl" --profiles "$profiles" --domain "$DOMAIN" --log-level warn recharge --node "node-$id" \
+  in_ns fleet timeout 80 "$bin/ipt-missionctl" --profiles "$profiles" --qos-set field --domain "$DOMAIN" --log-level warn recharge --node "node-$id" \
       --truth "$rx,$ry" --timeout 70 --quiet > "$out" 2>&1
   local rc=$?
   field_wait 30 node_done "$id"
@@ -129,7 +129,7 @@ field_start node3 ip netns exec "$(ns gateway)" timeout 358 "$bin/ipt-node-sim" 
 field_wait 10 test -e "$FIELD_WORK/modem3" || rc=1
 field_start bridge3 ip netns exec "$(ns gateway)" timeout 358 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge3.yaml"
 field_log "run 3: loss 0.3, recharge of node-3 with a bridge kill and a 60 s outage"
-field_start missionctl3 ip netns exec "$(ns fleet)" timeout 110 "$bin/ipt-missionctl" --profiles "$profiles" \
+field_start missionctl3 ip netns exec "$(ns fleet)" timeout 110 "$bin/ipt-missionctl" --profiles "$profiles" --qos-set field \
     --domain "$DOMAIN" --log-level warn recharge --node node-3 --truth "$rx,$ry" --timeout 100 --quiet
 sleep 3
 field_stop bridge3 KILL

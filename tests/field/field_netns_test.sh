@@ -2,7 +2,7 @@
 # Tier 4, root only: the field deployment across network namespaces (tests/field/netns_lib.sh):
 # vehicle, gantry, gateway, fleet joined by veth pairs and a bridge; multicast dropped everywhere;
 # 30 % of packets dropped on the gateway's link (iptables statistic, each direction); discovery
-# only through `fastdds discovery` on the fleet host; QoS from deploy/qos/field-profiles.xml.
+# only through `fastdds discovery` on the fleet host; QoS: set "field" of deploy/qos/profiles.xml.
 # The gateway runs ipt-node-sim (serial modem pty) and ipt-bridge; the fleet runs ipt-node-archive.
 # During the upload the bridge is killed (SIGKILL) and restarted, then the gateway link is cut
 # completely for OUTAGE_S (default 60) seconds. Every reading must reach the archive exactly once.
@@ -23,9 +23,9 @@ netns_setup
 netns_loss 0.3
 field_log "namespaces up: ${NETNS_HOSTS[*]} on $NETNS_NET.0/24; 30 % loss on the gateway link"
 
-profiles="$FIELD_WORK/field-profiles.xml"
+profiles="$FIELD_WORK/profiles.xml"
 netns_profiles "$field_profiles" "$profiles"
-common=(--profiles "$profiles" --domain "$DOMAIN" --log-level info)
+common=(--profiles "$profiles" --qos-set field --domain "$DOMAIN" --log-level info)
 
 cat > "$FIELD_WORK/node.yaml" <<YAML
 node: {radio_id: 1}

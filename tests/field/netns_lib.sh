@@ -68,5 +68,5 @@ netns_cut() {
   if [ "$1" = on ]; then in_ns gateway iptables -I IPT_LOSS 1 -j DROP; else in_ns gateway iptables -D IPT_LOSS -j DROP; fi
 }
 
-# field-profiles.xml with the discovery server at the fleet namespace's address.
+# The profiles file with the "field" set's discovery server at the fleet namespace's address.
 netns_profiles() { sed "s/10\.77\.0\.4/${NETNS_ADDR[fleet]}/" "$1" > "$2"; }

@@ -1,5 +1,5 @@
 // Tier 4 (no root): command delivery latency over a link that drops 30 % of all datagrams, with
-// the tuned field profile (deploy/qos/field-profiles.xml command_*) and with Fast DDS's defaults
+// the tuned field profile (field:command_* of deploy/qos/profiles.xml) and with Fast DDS's defaults
 // (3 s heartbeat). Loss comes from Fast DDS's test_UDPv4Transport, whose filter drops each
 // outgoing datagram (data, heartbeats, acknacks, discovery alike) from a seeded generator.
 // Prints p50/p95 of both; asserts the tuned p95 <= 1 s and that every command arrives.
@@ -117,8 +117,8 @@ Result run(bool tuned, int domain, std::uint64_t seed) {
   fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
   fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
   if (tuned) {
-    EXPECT_EQ(publisher->get_datawriter_qos_from_profile("command_writer", wq), ReturnCode_t::RETCODE_OK);
-    EXPECT_EQ(subscriber->get_datareader_qos_from_profile("command_reader", rq), ReturnCode_t::RETCODE_OK);
+    EXPECT_EQ(publisher->get_datawriter_qos_from_profile("field:command_writer", wq), ReturnCode_t::RETCODE_OK);
+    EXPECT_EQ(subscriber->get_datareader_qos_from_profile("field:command_reader", rq), ReturnCode_t::RETCODE_OK);
   } else {
     // Defaults (3 s heartbeat), with the same reliability, durability and depth as the role.
     wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
@@ -194,7 +194,7 @@ TEST(FieldQosLatency, TunedCommandProfileBeatsDefaultHeartbeatUnder30PercentLoss
   const Result def = run(false, domain, seed);
   std::printf("qos-latency seed=%llu drop=%.0f%% commands=%d period=%lld ms\n", static_cast<unsigned long long>(seed),
               kDropProbability * 100, kCommands, static_cast<long long>(kPeriod.count()));
-  std::printf("qos-latency tuned   (field-profiles command_*): received %d/%d p50 %.3f s p95 %.3f s max %.3f s\n",
+  std::printf("qos-latency tuned   (field:command_*):          received %d/%d p50 %.3f s p95 %.3f s max %.3f s\n",
               tuned.received, kCommands, tuned.p50_s, tuned.p95_s, tuned.max_s);
   std::printf("qos-latency default (3 s heartbeat):            received %d/%d p50 %.3f s p95 %.3f s max %.3f s\n",
               def.received, kCommands, def.p50_s, def.p95_s, def.max_s);

@@ -41,7 +41,7 @@ int run_actuator_node(const cli::StandardOptions& options, const config::Config&
   const double rest_period_s = 1.0 / cfg.get_double("publish.heartbeat_rate_hz");
 
   ipt::shutdown::install_handlers();
-  ipt::dds::Participant participant(options.profiles_path, options.domain_id, "ipt-actuator");
+  ipt::dds::Participant participant(options.profiles_path, options.domain_id, "ipt-actuator", options.qos_set);
   ipt::dds::Writer<ipt::msg::GantryStatePubSubType> writer(participant, ipt::dds::topics::kGantryState,
                                                             ipt::dds::roles::kStateWriter);
   std::mutex mutex;

@@ -5,7 +5,8 @@
 // Roles map to topics: stream -> TransmitterSample, command -> GantryCommand, state -> GantryState,
 // field_link -> NodeData (keyed by node_id).
 // `sub` exits 0 once it has seen, for every instance, the sample with sequence number --count
-// (and, for stream/command, every sample 1..count); 1 on timeout.
+// (and, for command/field_link, every sample 1..count; with --any-sample, any one sample); 1 on
+// timeout.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -36,6 +37,7 @@ struct ProbeOptions {
   double linger_s{0.0};
   double timeout_s{10.0};
   double wait_match_s{10.0};
+  bool any_sample{false};  // sub: one sample of every instance is enough (best effort, many keys)
 };
 
 std::string instance_id(const ipt::config::Config& cfg, int i) {
@@ -89,7 +91,9 @@ int subscribe(Participant& p, const char* topic, const char* profile, const Prob
     std::lock_guard<std::mutex> lock(m);
     for (int i = 0; i < o.instances; ++i) {
       auto it = seen.find(instance_id(cfg, i));
-      if (it == seen.end() || it->second.count(o.count) == 0) return false;
+      if (it == seen.end()) return false;
+      if (o.any_sample) continue;
+      if (it->second.count(o.count) == 0) return false;
       if (need_every && static_cast<int>(it->second.size()) < o.count) return false;
     }
     return true;
@@ -126,11 +130,12 @@ int main(int argc, char** argv) {
     sub->add_option("--linger-s", o.linger_s, "pub: stay alive after publishing, s");
     sub->add_option("--timeout-s", o.timeout_s, "sub: give up after, s")->check(CLI::Range(0.1, 600.0));
     sub->add_option("--wait-match-s", o.wait_match_s, "pub: wait for a reader first (0 = no), s");
+    sub->add_flag("--any-sample", o.any_sample, "sub: done once every instance delivered any sample");
   }
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
     ipt::shutdown::install_handlers();
     const bool is_pub = app.got_subcommand("pub");
-    Participant p(ctx.options.profiles_path, ctx.options.domain_id, "ipt-dds-probe");
+    Participant p(ctx.options.profiles_path, ctx.options.domain_id, "ipt-dds-probe", ctx.options.qos_set);
     using namespace ipt::msg;
     namespace roles = ipt::dds::roles;
     namespace topics = ipt::dds::topics;

@@ -3,9 +3,12 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 
 #include "ipt/common/log.hpp"
 
@@ -50,6 +53,19 @@ Program::Program(std::string name, std::string description, const config::Schema
   }
   app_->add_option("--profiles", options_.profiles_path, "Fast DDS XML profiles file")
       ->check(CLI::ExistingFile);
+  if (const char* env = std::getenv("IPT_QOS_SET"); env && *env) options_.qos_set = env;
+  app_->add_option("--qos-set", options_.qos_set,
+                   "Profile set of the profiles file: empty = one host, field = multi-host (env IPT_QOS_SET)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            for (char ch : v) {
+              if (!(std::islower(static_cast<unsigned char>(ch)) || std::isdigit(static_cast<unsigned char>(ch)) || ch == '_')) {
+                return std::string("'" + v + "': expected lower-case letters, digits and _ only");
+              }
+            }
+            return std::string();
+          },
+          "NAME"));
   app_->add_option("--log-level", options_.log_level, "trace|debug|info|warn|error|off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   if (const char* env = std::getenv("IPT_DOMAIN_ID"); env && *env) {
@@ -76,6 +92,17 @@ int Program::run(int argc, char** argv, const std::function<int(const Context&)>
     return kExitUsage;
   }
   options_.profiles_path = resolve_profiles_path(options_.profiles_path);
+  if (!options_.qos_set.empty() && !options_.profiles_path.empty()) {
+    // A QoS set the file does not define would only fail later, at the first participant.
+    std::ifstream in(options_.profiles_path);
+    const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string wanted = "profile_name=\"" + options_.qos_set + ":ipt_participant\"";
+    if (xml.find(wanted) == std::string::npos) {
+      spdlog::critical("invalid config: --qos-set '{}': {} has no participant profile '{}:ipt_participant'",
+                       options_.qos_set, options_.profiles_path, options_.qos_set);
+      return kExitConfig;
+    }
+  }
 
   static const config::Schema kEmpty;
   const config::Schema& schema = schema_ ? *schema_ : kEmpty;

@@ -137,6 +137,10 @@ int main(int argc, char** argv) {
       args.push_back("--profiles");
       args.push_back(ctx.options.profiles_path);
     }
+    if (!ctx.options.qos_set.empty()) {
+      args.push_back("--qos-set");
+      args.push_back(ctx.options.qos_set);
+    }
     std::vector<char*> argvv;
     for (std::string& a : args) argvv.push_back(a.data());
     argvv.push_back(nullptr);
@@ -157,7 +161,7 @@ int main(int argc, char** argv) {
               << sim.params.nodes << " nodes, warm-up " << warmup_s << " s, measured " << duration_s
               << " s, poll " << poll_s << " s, monitor pid " << child.pid << " port " << port << std::endl;
 
-    ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-fleet-bench-sim");
+    ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-fleet-bench-sim", ctx.options.qos_set);
     std::atomic<bool> stop_sim{false};
     ipt::fleet::SimRunStats sim_stats;
     std::thread sim_thread([&] { sim_stats = ipt::fleet::run_sim(sim, participant, stop_sim); });

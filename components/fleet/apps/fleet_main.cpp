@@ -61,6 +61,6 @@ int main(int argc, char** argv) {
     if (!db_override.empty()) o.db_path = db_override;
     if (port_override >= 0) o.http.port = port_override;
     ipt::shutdown::install_handlers();
-    return ipt::fleet::run_monitor(o, ctx.options.profiles_path, ctx.options.domain_id);
+    return ipt::fleet::run_monitor(o, ctx.options.profiles_path, ctx.options.domain_id, ctx.options.qos_set);
   });
 }

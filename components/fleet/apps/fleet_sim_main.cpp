@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
     if (seed >= 0) o.seed = static_cast<std::uint64_t>(seed);
     if (!truth.empty()) o.truth_path = truth;
     ipt::shutdown::install_handlers();
-    ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-fleet-sim");
+    ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-fleet-sim", ctx.options.qos_set);
     std::atomic<bool> stop{false};
     ipt::fleet::run_sim(o, participant, stop);
     return 0;

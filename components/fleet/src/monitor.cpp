@@ -87,7 +87,8 @@ MonitorOptions monitor_options(const ipt::config::Config& c) {
   return o;
 }
 
-int run_monitor(const MonitorOptions& o, const std::string& profiles_path, int domain_id) {
+int run_monitor(const MonitorOptions& o, const std::string& profiles_path, int domain_id,
+                const std::string& qos_set) {
   using namespace ipt::msg;
   namespace topics = ipt::dds::topics;
   namespace roles = ipt::dds::roles;
@@ -97,7 +98,7 @@ int run_monitor(const MonitorOptions& o, const std::string& profiles_path, int d
   MonitorCore core(store, metrics, o.limits);
   core.load_history();
 
-  ipt::dds::Participant participant(profiles_path, domain_id, "ipt-fleet");
+  ipt::dds::Participant participant(profiles_path, domain_id, "ipt-fleet", qos_set);
   FleetWriter<NodeDataAckPubSubType> ack_writer(participant, topics::kNodeDataAck, roles::kCommandWriter,
                                                 o.max_instances);
   std::mutex ack_mutex;

@@ -268,7 +268,7 @@ int main(int argc, char** argv) {
   app.add_subcommand("status", "Print the current MissionStatus and exit");
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
     ipt::shutdown::install_handlers();
-    ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-missionctl");
+    ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-missionctl", ctx.options.qos_set);
     Follower f(participant, ctx.config.get_string("vehicle_id"));
     const double find_s = ctx.config.get_double("find_mission_s");
     if (!wait_until([&] { return f.latest().has_value() && f.writer().matched() > 0; }, find_s)) {

@@ -182,7 +182,7 @@ int run_mission_node(const cli::StandardOptions& options, const config::Config& 
   const std::string vehicle = cfg.get_string("vehicle_id");
 
   ipt::shutdown::install_handlers();
-  dds::Participant participant(options.profiles_path, options.domain_id, "ipt-mission");
+  dds::Participant participant(options.profiles_path, options.domain_id, "ipt-mission", options.qos_set);
   DdsOutbox outbox(participant, vehicle);
   MissionMachine machine(mcfg, outbox, hooks, [] { return ipt::time::now_ns(); },
                          static_cast<std::uint64_t>(ipt::time::now_ns() / 1000) + 500000000ULL);

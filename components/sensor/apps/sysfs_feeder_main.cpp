@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     ipt::shutdown::install_handlers();
     std::mutex mutex;
     std::optional<std::pair<double, double>> pose;
-    ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-sysfs-feeder");
+    ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-sysfs-feeder", ctx.options.qos_set);
     ipt::dds::Reader<ipt::msg::GantryStatePubSubType> gantry(
         participant, ipt::dds::topics::kGantryState, ipt::dds::roles::kStateReader,
         [&](const ipt::msg::GantryState& m, const ipt::dds::SampleContext&) {

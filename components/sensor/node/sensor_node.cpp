@@ -66,7 +66,7 @@ int run_sensor_node(const cli::StandardOptions& options, const config::Config& c
   MeasurementDesk desk(desk_params(cfg));
 
   ipt::shutdown::install_handlers();
-  ipt::dds::Participant participant(options.profiles_path, options.domain_id, "ipt-sensor");
+  ipt::dds::Participant participant(options.profiles_path, options.domain_id, "ipt-sensor", options.qos_set);
   ipt::dds::Writer<ipt::msg::TransmitterSamplePubSubType> samples(
       participant, ipt::dds::topics::kTransmitterSample, ipt::dds::roles::kStreamWriter);
   ipt::dds::Writer<ipt::msg::MeasurementAnswerPubSubType> answers(

@@ -129,7 +129,7 @@ int run_estimator_node(const cli::StandardOptions& options, const config::Config
                session.fuse_on_move ? "on" : "off");
 
   ipt::shutdown::install_handlers();
-  dds::Participant participant(options.profiles_path, options.domain_id, "ipt-estimator");
+  dds::Participant participant(options.profiles_path, options.domain_id, "ipt-estimator", options.qos_set);
   DdsOutbox outbox(participant, vehicle);
   const auto first_id = static_cast<std::uint64_t>(ipt::time::now_ns() / 1000);
   AlignmentLoop loop(model, session, protocol, outbox, first_id);

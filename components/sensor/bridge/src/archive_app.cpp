@@ -36,7 +36,7 @@ int run_archive(const cli::Context& ctx) {
   Statement bump(db,
                  "INSERT INTO stats(name, value) VALUES(?, ?) ON CONFLICT(name) DO UPDATE SET value=value+excluded.value");
 
-  ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-node-archive");
+  ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-node-archive", ctx.options.qos_set);
   ipt::dds::Writer<ipt::msg::NodeDataAckPubSubType> ack_writer(participant, ipt::dds::topics::kNodeDataAck,
                                                                ipt::dds::roles::kCommandWriter);
   std::mutex mutex;

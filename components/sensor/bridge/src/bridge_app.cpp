@@ -259,7 +259,7 @@ int run_bridge(const cli::Context& ctx) {
     backend = std::make_unique<SerialBackend>(cfg.get_string("transport.serial_port"),
                                               static_cast<int>(cfg.get_int("transport.baud")));
   }
-  ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-bridge");
+  ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-bridge", ctx.options.qos_set);
   VoltageDesk desk(cfg.get_double("measurement.max_wait_s"), static_cast<std::uint32_t>(cfg.get_int("measurement.min_samples")));
   DdsOutputs outputs(participant, *backend, desk);
   BridgeCore core(params, store, outputs);

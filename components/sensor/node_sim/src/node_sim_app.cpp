@@ -265,8 +265,7 @@ int run_node_sim(const cli::Context& ctx) {
     int inverter{-1};  // -1 unknown, 0 off, 1 on
     double inverter_heard_s{-1e9};
   } pose;
-  ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id,
-                                    "ipt-node-sim-" + std::to_string(node_id));
+  ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-node-sim-" + std::to_string(node_id), ctx.options.qos_set);
   ipt::dds::Reader<ipt::msg::GantryStatePubSubType> gantry(
       participant, ipt::dds::topics::kGantryState, ipt::dds::roles::kStateReader,
       [&](const ipt::msg::GantryState& s, const ipt::dds::SampleContext&) {

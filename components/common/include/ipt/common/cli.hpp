@@ -4,6 +4,8 @@
 //   --config FILE            YAML config validated against the component's Schema
 //   --profiles FILE          Fast DDS XML profiles (default: $FASTRTPS_DEFAULT_PROFILES_FILE or
 //                            deploy/qos/profiles.xml next to the install)
+//   --qos-set NAME           profile set of that file: "" (default: one host) or e.g. "field"
+//                            (multi-host, discovery server); env IPT_QOS_SET
 //   --log-level LEVEL        trace | debug | info | warn | error | off
 //   --domain N               DDS domain id (default 0 or $IPT_DOMAIN_ID)
 //   --print-config           print every parameter (default, range, unit) as YAML, exit 0
@@ -32,6 +34,7 @@ constexpr int kExitConfig = 78;    // EX_CONFIG
 struct StandardOptions {
   std::string config_path;    // empty: defaults only
   std::string profiles_path;  // resolved profiles file (may be empty if none found)
+  std::string qos_set;        // profile set in that file ("" = default); see ipt::dds::Participant
   std::string log_level{"info"};
   int domain_id{0};
 };

@@ -63,7 +63,7 @@ inline constexpr const char* kNodeData = "ipt/NodeData";
 inline constexpr const char* kNodeDataAck = "ipt/NodeDataAck";
 }  // namespace topics
 
-// Profile names of the QoS roles in deploy/qos/profiles.xml.
+// Profile names of the QoS roles in deploy/qos/profiles.xml (of the default set; see Participant).
 namespace roles {
 inline constexpr const char* kStreamWriter = "stream_writer";
 inline constexpr const char* kStreamReader = "stream_reader";
@@ -80,11 +80,19 @@ inline constexpr const char* kFieldLinkReader = "field_link_reader";
 // Loads an XML profiles file once per process (Fast DDS keeps profiles globally).
 void load_profiles(const std::string& path);
 
+// The profiles file holds one set of profiles per kind of site: the default set (one host,
+// simple discovery: "ipt_participant", "command_writer", ...) and named sets whose profiles carry
+// the set's name as a prefix ("field:ipt_participant", "field:command_writer", ...; the
+// multi-host field deployment). `qos_set` picks one ("" = the default set) for the participant
+// and for every writer and reader created on it.
+inline std::string profile_name(const std::string& qos_set, const std::string& profile) {
+  return qos_set.empty() ? profile : qos_set + ":" + profile;
+}
+
 class Participant {
  public:
-  // `participant_profile` names a <participant> profile in the XML file.
   Participant(const std::string& profiles_path, int domain_id, const std::string& name,
-              const std::string& participant_profile = "ipt_participant");
+              const std::string& qos_set = "");
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -111,10 +119,13 @@ class Participant {
   fdds::Subscriber* subscriber() { return subscriber_; }
   fdds::DomainParticipant* get() { return participant_; }
   const std::string& name() const { return name_; }
+  // The full profile name of a role in this participant's QoS set.
+  std::string profile(const std::string& role) const { return profile_name(qos_set_, role); }
 
  private:
   using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
   std::string name_;
+  std::string qos_set_;
   fdds::DomainParticipant* participant_{nullptr};
   fdds::Publisher* publisher_{nullptr};
   fdds::Subscriber* subscriber_{nullptr};
@@ -146,10 +157,11 @@ class Writer {
          WriterEvents events = {})
       : participant_(participant), listener_(std::move(events)) {
     fdds::Topic* t = participant.template topic<P>(topic_name);
-    writer_ = participant.publisher()->create_datawriter_with_profile(t, profile, &listener_,
+    const std::string full = participant.profile(profile);
+    writer_ = participant.publisher()->create_datawriter_with_profile(t, full, &listener_,
                                                                       fdds::StatusMask::all());
     if (writer_ == nullptr) {
-      throw EntityError("cannot create writer on " + topic_name + " with profile '" + profile +
+      throw EntityError("cannot create writer on " + topic_name + " with profile '" + full +
                         "' (is it in the profiles file?)");
     }
   }
@@ -220,10 +232,11 @@ class Reader {
          Callback on_sample, ReaderEvents events = {})
       : participant_(participant), listener_(std::move(on_sample), std::move(events)) {
     fdds::Topic* t = participant.template topic<P>(topic_name);
-    reader_ = participant.subscriber()->create_datareader_with_profile(t, profile, &listener_,
+    const std::string full = participant.profile(profile);
+    reader_ = participant.subscriber()->create_datareader_with_profile(t, full, &listener_,
                                                                        fdds::StatusMask::all());
     if (reader_ == nullptr) {
-      throw EntityError("cannot create reader on " + topic_name + " with profile '" + profile +
+      throw EntityError("cannot create reader on " + topic_name + " with profile '" + full +
                         "' (is it in the profiles file?)");
     }
   }

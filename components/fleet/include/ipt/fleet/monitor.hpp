@@ -31,6 +31,7 @@ struct MonitorOptions {
 MonitorOptions monitor_options(const ipt::config::Config& cfg);
 
 // Runs until shutdown is requested; returns the exit code.
-int run_monitor(const MonitorOptions& options, const std::string& profiles_path, int domain_id);
+int run_monitor(const MonitorOptions& options, const std::string& profiles_path, int domain_id,
+                const std::string& qos_set = "");
 
 }  // namespace ipt::fleet
