@@ -140,5 +140,24 @@ TEST(Variants, KnownNamesBuildAndUnknownAreRejected) {
   EXPECT_THROW(make_variant("ours_x", f.sc, f.info), std::invalid_argument);
 }
 
+TEST(Variants, PlannerTravelPriceOverridesApplyToOursOnlyAndLabelIt) {
+  Fixture& f = nominal();
+  AlignOptions o;
+  o.trials = 8;
+  o.variants = {"sis2d_i", "ours_i"};
+  const auto base = run_align(f.sc, o);
+  o.path_cost_per_m = 12.0;
+  o.remaining_path_weight = 1.0;
+  const auto priced = run_align(f.sc, o);
+  ASSERT_EQ(priced.size(), 2u);
+  EXPECT_EQ(priced[0].name, "sis2d_i");  // MLS has no travel price: untouched, same trials
+  EXPECT_DOUBLE_EQ(priced[0].path_ratio_mean, base[0].path_ratio_mean);
+  EXPECT_EQ(priced[1].name, "ours_i[pc=12,rw=1]");
+  // Same seeds and geometry: a four times dearer metre changes where ours goes.
+  EXPECT_NE(priced[1].path_ratio_mean, base[1].path_ratio_mean);
+  o.path_cost_per_m = -1.0;  // out of the planner's range: rejected, not run
+  EXPECT_THROW(run_align(f.sc, o), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace ipt::estimator::bench

@@ -31,6 +31,12 @@ int main(int argc, char** argv) {
   a->add_flag("--json", json, "Print JSON instead of the table");
   a->add_option("--trace", align.trace_trial, "Print the decisions of this trial to stderr");
   a->add_option("--per-trial", align.per_trial_csv, "Write one CSV row per trial to this file");
+  a->add_option("--path-cost-per-m", align.path_cost_per_m,
+                "Our variants: planner's travel price, nats per metre (default: the variant's)")
+      ->check(CLI::Range(0.0, 100.0));
+  a->add_option("--remaining-path-weight", align.remaining_path_weight,
+                "Our variants: weight of the expected distance left after a move (default: the variant's)")
+      ->check(CLI::Range(0.0, 10.0));
   std::uint64_t update_seed = 1;
   std::vector<std::size_t> sizes = {1875, 100000, 1000000};
   double seconds = 1.0;

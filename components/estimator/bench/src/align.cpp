@@ -363,10 +363,26 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
                       "start_x_m,start_y_m,receiver_x_m,receiver_y_m,decisions,modes\n");
   }
   for (const std::string& name : opt.variants) {
-    const SessionConfig config = make_variant(name, sc, info);
+    SessionConfig config = make_variant(name, sc, info);
+    std::string label = name;
+    if (config.planner.kind == "entropy") {
+      char buf[64];
+      if (opt.path_cost_per_m) {
+        config.planner.path_cost_per_m = *opt.path_cost_per_m;
+        std::snprintf(buf, sizeof buf, "%spc=%g", label == name ? "[" : ",", *opt.path_cost_per_m);
+        label += buf;
+      }
+      if (opt.remaining_path_weight) {
+        config.planner.remaining_path_weight = *opt.remaining_path_weight;
+        std::snprintf(buf, sizeof buf, "%srw=%g", label == name ? "[" : ",", *opt.remaining_path_weight);
+        label += buf;
+      }
+      if (label != name) label += "]";
+      validate(config.planner);
+    }
     AlignmentSession session(info.model);
     VariantStats st;
-    st.name = name;
+    st.name = label;
     std::vector<double> moves, errors, h_errors, coupled_moves, eff;
     double readings = 0, ratio = 0, path_ratio = 0, time_s = 0;
     const auto t0 = std::chrono::steady_clock::now();

@@ -19,6 +19,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,10 @@ struct AlignOptions {
   // Not empty: one CSV row per trial and variant (start distance, moves, path, decisions) for
   // finding where moves and path go.
   std::string per_trial_csv;
+  // Overrides of the entropy planner's travel prices (our variants only; the paper's use MLS),
+  // for measuring the moves / path trade-off. A variant run with one is labelled with it.
+  std::optional<double> path_cost_per_m;
+  std::optional<double> remaining_path_weight;
 };
 
 // A failure: not declared aligned within max_moves (30), or ending more than 3 cm off.
