@@ -256,7 +256,7 @@
   -->
 
 
-  <participant profile_name="field:ipt_participant" is_default_profile="true">
+  <participant profile_name="field:ipt_participant">
     <rtps>
       <userTransports><transport_id>field_udp</transport_id></userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>

@@ -27,6 +27,8 @@ for exe in "$bin_dir"/ipt-*; do
   if [ $rc -ne 78 ] || ! grep -q "this_key_does_not_exist_anywhere" "$tmp/out"; then
     echo "FAIL $name invalid config: exit $rc (want 78 naming the key): $(head -c 300 "$tmp/out")"; fail=1
   fi
+  IPT_QOS_SET=Bad-Name timeout 10 "$exe" $sub > "$tmp/out" 2>&1; rc=$?
+  if [ $rc -ne 64 ] || ! grep -q "Bad-Name" "$tmp/out"; then echo "FAIL $name bad IPT_QOS_SET: exit $rc (want 64 naming it)"; fail=1; fi
   # A QoS set the profiles file does not define refuses to start (78), naming it.
   timeout 10 "$exe" --qos-set nosuchset $sub > "$tmp/out" 2>&1; rc=$?
   if [ $rc -ne 78 ] || ! grep -q "nosuchset:ipt_participant" "$tmp/out"; then
@@ -42,4 +44,21 @@ for exe in "$bin_dir"/ipt-*; do
   [ $fail -eq 0 ] && echo "ok   $name"
 done
 [ $count -gt 0 ] || { echo "FAIL no executables in $bin_dir"; exit 1; }
+# A set with a participant profile but without a role: the first entity of that role refuses (78),
+# naming the missing profile, instead of failing as an internal error.
+if [ -x "$bin_dir/ipt-dds-probe" ]; then
+  cat > "$tmp/partial.xml" <<'XML'
+<?xml version="1.0" encoding="UTF-8"?>
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <participant profile_name="partial:ipt_participant"><rtps/></participant>
+</profiles>
+XML
+  timeout 10 "$bin_dir/ipt-dds-probe" --profiles "$tmp/partial.xml" --qos-set partial --domain 139 \
+      pub --role state --wait-match-s 0 > "$tmp/out" 2>&1; rc=$?
+  if [ $rc -ne 78 ] || ! grep -q "partial:state_writer" "$tmp/out"; then
+    echo "FAIL ipt-dds-probe missing role profile: exit $rc (want 78 naming it): $(head -c 300 "$tmp/out")"; fail=1
+  else
+    echo "ok   missing role profile -> 78"
+  fi
+fi
 exit $fail

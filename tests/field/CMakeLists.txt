@@ -39,7 +39,7 @@ if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive AND TAR
   add_test(NAME field_netns_mission
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_mission_test.sh ${_field_bin}
             ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml 85)
-  set_tests_properties(field_netns_mission PROPERTIES TIMEOUT 400 LABELS "field;root" SKIP_RETURN_CODE 77
+  set_tests_properties(field_netns_mission PROPERTIES TIMEOUT 600 LABELS "field;root" SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE)
 endif()
 

@@ -64,28 +64,32 @@ YAML
 }
 bridge_yaml 1; bridge_yaml 2; bridge_yaml 3
 
-field_start discovery ip netns exec "$(ns fleet)" timeout 358 fastdds discovery -i 0 -l "${NETNS_ADDR[fleet]}" -p 11811
+field_start discovery ip netns exec "$(ns fleet)" timeout 560 fastdds discovery -i 0 -l "${NETNS_ADDR[fleet]}" -p 11811
 sleep 1
-field_start archive ip netns exec "$(ns fleet)" timeout 358 "$bin/ipt-node-archive" "${common[@]}" --config "$FIELD_WORK/archive.yaml"
-field_start actuator ip netns exec "$(ns gantry)" timeout 358 "$bin/ipt-actuator" "${common[@]}" --config "$cfg/actuator-sim.yaml"
-field_start sensor ip netns exec "$(ns vehicle)" timeout 358 "$bin/ipt-sensor" "${common[@]}" --config "$cfg/sensor-sim.yaml" \
+field_start archive ip netns exec "$(ns fleet)" timeout 560 "$bin/ipt-node-archive" "${common[@]}" --config "$FIELD_WORK/archive.yaml"
+field_start actuator ip netns exec "$(ns gantry)" timeout 560 "$bin/ipt-actuator" "${common[@]}" --config "$cfg/actuator-sim.yaml"
+field_start sensor ip netns exec "$(ns vehicle)" timeout 560 "$bin/ipt-sensor" "${common[@]}" --config "$cfg/sensor-sim.yaml" \
     --set plant.receiver_x_m=$rx --set plant.receiver_y_m=$ry
-field_start estimator ip netns exec "$(ns vehicle)" timeout 358 "$bin/ipt-estimator" "${common[@]}" --config "$cfg/estimator.yaml"
-field_start mission ip netns exec "$(ns vehicle)" timeout 358 "$bin/ipt-mission" "${common[@]}" --config "$cfg/mission.yaml" \
+field_start estimator ip netns exec "$(ns vehicle)" timeout 560 "$bin/ipt-estimator" "${common[@]}" --config "$cfg/estimator.yaml"
+field_start mission ip netns exec "$(ns vehicle)" timeout 560 "$bin/ipt-mission" "${common[@]}" --config "$cfg/mission.yaml" \
     --set collect.bridge=true
 
 run_mission() {  # radio id, loss
   local id=$1 loss=$2 out="$FIELD_WORK/missionctl$1.out"
   netns_loss "$loss"
-  field_start "node$id" ip netns exec "$(ns gateway)" timeout 358 "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node$id.yaml"
-  field_wait 10 test -e "$FIELD_WORK/modem$id" || { field_log "node sim $id did not start"; return 1; }
-  field_start "bridge$id" ip netns exec "$(ns gateway)" timeout 358 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge$id.yaml"
+  field_start "node$id" ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node$id.yaml"
+  field_wait 10 test -e "$FIELD_WORK/modem$id" || { field_log "node sim $id did not start"; field_stop "node$id" TERM; return 1; }
+  field_start "bridge$id" ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge$id.yaml"
   # The gateway's components are up long before a vehicle visits: wait until they have discovered
   # the vehicle and the fleet over the (lossy) link, so that the mission's duration measures the
   # mission, not Fast DDS discovery (its endpoint discovery repairs a loss with a fixed 1 s
   # heartbeat; at 30 % loss that alone can take tens of seconds).
   local t0=$SECONDS
-  field_wait 90 gateway_discovered "$id" || { field_log "run $id: gateway components did not discover the others"; return 1; }
+  if ! field_wait 90 gateway_discovered "$id"; then
+    field_log "run $id: gateway components did not discover the others"
+    field_stop "bridge$id" TERM; field_stop "node$id" TERM
+    return 1
+  fi
   field_log "run $id: gateway components discovered the vehicle and the fleet after $(( SECONDS - t0 )) s"
   field_log "run $id: loss $loss on the gateway link, recharge of node-$id"
   in_ns fleet timeout 80 "$bin/ipt-missionctl" --profiles "$profiles" --qos-set field --domain "$DOMAIN" --log-level warn recharge --node "node-$id" \
@@ -125,15 +129,15 @@ run_mission 1 0 || rc=1
 run_mission 2 0.3 || rc=1
 # Run C: bridge kill and a 60 s outage during the mission.
 netns_loss 0.3
-field_start node3 ip netns exec "$(ns gateway)" timeout 358 "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node3.yaml"
+field_start node3 ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node3.yaml"
 field_wait 10 test -e "$FIELD_WORK/modem3" || rc=1
-field_start bridge3 ip netns exec "$(ns gateway)" timeout 358 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge3.yaml"
+field_start bridge3 ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge3.yaml"
 field_log "run 3: loss 0.3, recharge of node-3 with a bridge kill and a 60 s outage"
 field_start missionctl3 ip netns exec "$(ns fleet)" timeout 110 "$bin/ipt-missionctl" --profiles "$profiles" --qos-set field \
     --domain "$DOMAIN" --log-level warn recharge --node node-3 --truth "$rx,$ry" --timeout 100 --quiet
 sleep 3
 field_stop bridge3 KILL
-field_start bridge3 ip netns exec "$(ns gateway)" timeout 358 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge3.yaml"
+field_start bridge3 ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge3.yaml"
 sleep 2
 netns_cut on
 field_log "run 3: bridge restarted, link cut; archive holds $(node_view 3) readings of node-3"

@@ -318,10 +318,10 @@ class MissionCollect : public ::testing::Test {
 };
 
 TEST_F(MissionCollect, WithABridgeTheNodeDataIsCollectedAndAcked) {
-  to_collecting(MissionConfig{}, [&] {
+  ASSERT_NO_FATAL_FAILURE(to_collecting(MissionConfig{}, [&] {
     m->on_node_data("node-1", 1, 16, 16, t);  // the node uploads as soon as it has power
     m->on_node_data("node-9", 7, 16, 16, t);  // another node's data is not this mission's
-  });
+  }));
   m->on_node_data("node-1", 1, 16, 16, t);  // duplicate chunk: acked again, counted once
   m->on_node_data("node-1", 2, 4, 20, t);
   EXPECT_EQ(m->status().records_collected, 20u);
@@ -334,7 +334,7 @@ TEST_F(MissionCollect, WithABridgeTheNodeDataIsCollectedAndAcked) {
 TEST_F(MissionCollect, ANodeThatKeepsItsReadingsFailsTheCollectSayingWhatArrived) {
   MissionConfig cfg;
   cfg.collect_timeout_s = 2.0;
-  to_collecting(cfg);
+  ASSERT_NO_FATAL_FAILURE(to_collecting(cfg));
   m->on_node_data("node-1", 1, 16, 16, t);
   // The node keeps reporting, but never frees its store (its acknowledgements are lost).
   for (int i = 0; i < 60 && m->phase() == Phase::kCollecting; ++i) {
@@ -350,10 +350,24 @@ TEST_F(MissionCollect, ANodeThatKeepsItsReadingsFailsTheCollectSayingWhatArrived
 TEST_F(MissionCollect, ANodeNeverHeardFailsTheCollectSayingNothingCame) {
   MissionConfig cfg;
   cfg.collect_timeout_s = 2.0;
-  to_collecting(cfg);
+  ASSERT_NO_FATAL_FAILURE(to_collecting(cfg));
   for (int i = 0; i < 60 && m->phase() == Phase::kCollecting; ++i) live();
   ASSERT_EQ(m->phase(), Phase::kFailed);
   EXPECT_NE(m->status().error_text.find("nothing from node node-1"), std::string::npos) << m->status().error_text;
+}
+
+TEST_F(MissionCollect, ANodeThatReportsButSendsNoDataFailsSayingWhatItHolds) {
+  MissionConfig cfg;
+  cfg.collect_timeout_s = 2.0;
+  ASSERT_NO_FATAL_FAILURE(to_collecting(cfg));
+  for (int i = 0; i < 60 && m->phase() == Phase::kCollecting; ++i) {
+    m->on_node_status("node-1", 81, t);
+    live();
+  }
+  ASSERT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("node node-1 reports 81 stored readings"), std::string::npos)
+      << m->status().error_text;
+  EXPECT_NE(m->status().error_text.find("but sent none"), std::string::npos) << m->status().error_text;
 }
 
 }  // namespace

@@ -20,6 +20,19 @@ namespace ipt::cli {
 
 namespace fs = std::filesystem;
 
+namespace {
+// Empty when `v` is a valid QoS set name (lower-case letters, digits and _), else why not.
+std::string qos_set_error(const std::string& v) {
+  for (char ch : v) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (!(std::islower(c) || std::isdigit(c) || ch == '_')) {
+      return "'" + v + "': expected lower-case letters, digits and _ only";
+    }
+  }
+  return {};
+}
+}  // namespace
+
 std::string resolve_profiles_path(const std::string& explicit_path) {
   if (!explicit_path.empty()) return explicit_path;
   if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env && *env) return env;
@@ -56,16 +69,7 @@ Program::Program(std::string name, std::string description, const config::Schema
   if (const char* env = std::getenv("IPT_QOS_SET"); env && *env) options_.qos_set = env;
   app_->add_option("--qos-set", options_.qos_set,
                    "Profile set of the profiles file: empty = one host, field = multi-host (env IPT_QOS_SET)")
-      ->check(CLI::Validator(
-          [](std::string& v) {
-            for (char ch : v) {
-              if (!(std::islower(static_cast<unsigned char>(ch)) || std::isdigit(static_cast<unsigned char>(ch)) || ch == '_')) {
-                return std::string("'" + v + "': expected lower-case letters, digits and _ only");
-              }
-            }
-            return std::string();
-          },
-          "NAME"));
+      ->check(CLI::Validator([](std::string& v) { return qos_set_error(v); }, "NAME"));
   app_->add_option("--log-level", options_.log_level, "trace|debug|info|warn|error|off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   if (const char* env = std::getenv("IPT_DOMAIN_ID"); env && *env) {
@@ -92,6 +96,10 @@ int Program::run(int argc, char** argv, const std::function<int(const Context&)>
     return kExitUsage;
   }
   options_.profiles_path = resolve_profiles_path(options_.profiles_path);
+  if (const std::string err = qos_set_error(options_.qos_set); !err.empty()) {
+    std::cerr << name_ << ": QoS set (--qos-set or IPT_QOS_SET) " << err << "\n";  // the env skips CLI11's check
+    return kExitUsage;
+  }
   if (!options_.qos_set.empty() && !options_.profiles_path.empty()) {
     // A QoS set the file does not define would only fail later, at the first participant.
     std::ifstream in(options_.profiles_path);

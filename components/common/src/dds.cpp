@@ -23,15 +23,15 @@ void load_profiles(const std::string& path) {
 
 Participant::Participant(const std::string& profiles_path, int domain_id, const std::string& name,
                          const std::string& qos_set)
-    : name_(name), qos_set_(qos_set) {
+    : name_(name), profiles_path_(profiles_path), qos_set_(qos_set) {
   const std::string participant_profile = profile("ipt_participant");
   load_profiles(profiles_path);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(participant_profile, qos) !=
       ReturnCode_t::RETCODE_OK) {
-    throw EntityError("participant profile '" + participant_profile + "' not found in " + profiles_path +
-                      (qos_set.empty() ? std::string() : " (QoS set '" + qos_set + "')"));
+    throw config::ConfigError("participant profile '" + participant_profile + "' is not in the profiles file " +
+                              profiles_path + (qos_set.empty() ? std::string() : " (QoS set '" + qos_set + "')"));
   }
   qos.name(name);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);

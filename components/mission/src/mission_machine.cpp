@@ -465,8 +465,14 @@ void MissionMachine::on_tick(double now_s) {
         return;
       }
       if (now_s - phase_started_s_ > cfg_.collect_timeout_s) {
-        if (chunks_seen_.empty()) {
+        if (chunks_seen_.empty() && node_heard_s_ < 0) {
           fail("collect: nothing from node " + status_.node_id + " over the field link within " +
+                   fmt_s(cfg_.collect_timeout_s) + " (charge was delivered)",
+               now_s);
+        } else if (chunks_seen_.empty()) {
+          fail("collect: node " + status_.node_id + " reports " +
+                   (stored_records_ ? std::to_string(*stored_records_) : std::string("?")) +
+                   " stored readings (last heard " + fmt_s(now_s - node_heard_s_) + " ago) but sent none within " +
                    fmt_s(cfg_.collect_timeout_s) + " (charge was delivered)",
                now_s);
         } else {

@@ -365,7 +365,7 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
   for (const std::string& name : opt.variants) {
     SessionConfig config = make_variant(name, sc, info);
     std::string label = name;
-    if (config.planner.kind == "entropy") {
+    if (config.planner.kind != "mls") {  // entropy and expected_moves price travel
       char buf[64];
       if (opt.path_cost_per_m) {
         config.planner.path_cost_per_m = *opt.path_cost_per_m;

@@ -32,6 +32,7 @@
 #include <string>
 
 #include "common.h"  // generated from idl/common.idl: ipt::msg::kSchemaVersion
+#include "ipt/common/config.hpp"
 #include "ipt/common/time.hpp"
 
 namespace ipt::dds {
@@ -121,10 +122,12 @@ class Participant {
   const std::string& name() const { return name_; }
   // The full profile name of a role in this participant's QoS set.
   std::string profile(const std::string& role) const { return profile_name(qos_set_, role); }
+  const std::string& profiles_path() const { return profiles_path_; }
 
  private:
   using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
   std::string name_;
+  std::string profiles_path_;
   std::string qos_set_;
   fdds::DomainParticipant* participant_{nullptr};
   fdds::Publisher* publisher_{nullptr};
@@ -132,6 +135,27 @@ class Participant {
   std::map<std::string, fdds::Topic*> topics_;
   std::mutex mutex_;
 };
+
+// The QoS of a role in the participant's set. A profile the file does not hold is a configuration
+// error (the component exits 78 naming it), not an internal one.
+inline fdds::DataWriterQos writer_qos(Participant& participant, const std::string& role, const std::string& topic) {
+  fdds::DataWriterQos qos;
+  if (participant.publisher()->get_datawriter_qos_from_profile(participant.profile(role), qos) !=
+      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    throw config::ConfigError("QoS profile '" + participant.profile(role) + "' (writer on " + topic +
+                              ") is not in the profiles file " + participant.profiles_path());
+  }
+  return qos;
+}
+inline fdds::DataReaderQos reader_qos(Participant& participant, const std::string& role, const std::string& topic) {
+  fdds::DataReaderQos qos;
+  if (participant.subscriber()->get_datareader_qos_from_profile(participant.profile(role), qos) !=
+      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    throw config::ConfigError("QoS profile '" + participant.profile(role) + "' (reader on " + topic +
+                              ") is not in the profiles file " + participant.profiles_path());
+  }
+  return qos;
+}
 
 // Fills the SampleMeta of an outgoing sample: version, per-writer sequence, publish time.
 template <class Meta>
@@ -158,8 +182,8 @@ class Writer {
       : participant_(participant), listener_(std::move(events)) {
     fdds::Topic* t = participant.template topic<P>(topic_name);
     const std::string full = participant.profile(profile);
-    writer_ = participant.publisher()->create_datawriter_with_profile(t, full, &listener_,
-                                                                      fdds::StatusMask::all());
+    writer_ = participant.publisher()->create_datawriter(t, writer_qos(participant, profile, topic_name),
+                                                         &listener_, fdds::StatusMask::all());
     if (writer_ == nullptr) {
       throw EntityError("cannot create writer on " + topic_name + " with profile '" + full +
                         "' (is it in the profiles file?)");
@@ -233,8 +257,8 @@ class Reader {
       : participant_(participant), listener_(std::move(on_sample), std::move(events)) {
     fdds::Topic* t = participant.template topic<P>(topic_name);
     const std::string full = participant.profile(profile);
-    reader_ = participant.subscriber()->create_datareader_with_profile(t, full, &listener_,
-                                                                       fdds::StatusMask::all());
+    reader_ = participant.subscriber()->create_datareader(t, reader_qos(participant, profile, topic_name),
+                                                          &listener_, fdds::StatusMask::all());
     if (reader_ == nullptr) {
       throw EntityError("cannot create reader on " + topic_name + " with profile '" + full +
                         "' (is it in the profiles file?)");

@@ -1,10 +1,11 @@
 // DDS side of the fleet tools: IDL <-> record conversion, and readers/writers sized for a fleet.
 //
-// The role profiles in deploy/qos/profiles.xml do not set resource limits, and Fast DDS defaults
-// to max_instances = 10 per reader/writer: a monitor of 50 vehicles and 500 nodes would silently
-// keep only 10 of them. FleetReader/FleetWriter take the role profile unchanged and only raise
-// the instance limits (max_instances, and max_samples to match), so an operator's replacement
-// profiles file still decides reliability, durability, depth and timing.
+// Fast DDS defaults to max_instances = 10 per reader/writer, and an operator's replacement
+// profiles file may not bound its roles: a monitor of 50 vehicles and 500 nodes would silently
+// keep only 10 of them. FleetReader/FleetWriter take the role profile of the participant's QoS
+// set (Participant::profile) unchanged and only size the instance limits (max_instances, and
+// max_samples to match), so the profiles file still decides reliability, durability, depth and
+// timing.
 #pragma once
 
 #include <spdlog/spdlog.h>
@@ -55,15 +56,12 @@ class FleetWriter {
               const std::string& profile, int max_instances)
       : participant_(participant) {
     fdds::Topic* t = participant.template topic<P>(topic_name);
-    fdds::DataWriterQos qos;
-    if (participant.publisher()->get_datawriter_qos_from_profile(profile, qos) !=
-        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      throw ipt::dds::EntityError("writer profile '" + profile + "' not found (for " + topic_name + ")");
-    }
+    fdds::DataWriterQos qos = ipt::dds::writer_qos(participant, profile, topic_name);
     size_for_fleet(qos, max_instances);
     writer_ = participant.publisher()->create_datawriter(t, qos, &listener_, fdds::StatusMask::all());
     if (writer_ == nullptr) {
-      throw ipt::dds::EntityError("cannot create writer on " + topic_name + " with profile '" + profile + "'");
+      throw ipt::dds::EntityError("cannot create writer on " + topic_name + " with profile '" +
+                                  participant.profile(profile) + "'");
     }
   }
   ~FleetWriter() { participant_.publisher()->delete_datawriter(writer_); }
@@ -102,15 +100,12 @@ class FleetReader {
               const std::string& profile, int max_instances, Callback cb)
       : participant_(participant), listener_(std::move(cb)) {
     fdds::Topic* t = participant.template topic<P>(topic_name);
-    fdds::DataReaderQos qos;
-    if (participant.subscriber()->get_datareader_qos_from_profile(profile, qos) !=
-        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      throw ipt::dds::EntityError("reader profile '" + profile + "' not found (for " + topic_name + ")");
-    }
+    fdds::DataReaderQos qos = ipt::dds::reader_qos(participant, profile, topic_name);
     size_for_fleet(qos, max_instances);
     reader_ = participant.subscriber()->create_datareader(t, qos, &listener_, fdds::StatusMask::all());
     if (reader_ == nullptr) {
-      throw ipt::dds::EntityError("cannot create reader on " + topic_name + " with profile '" + profile + "'");
+      throw ipt::dds::EntityError("cannot create reader on " + topic_name + " with profile '" +
+                                  participant.profile(profile) + "'");
     }
   }
   ~FleetReader() {

@@ -93,7 +93,7 @@ struct AlignOptions {
   // Not empty: one CSV row per trial and variant (start distance, moves, path, decisions) for
   // finding where moves and path go.
   std::string per_trial_csv;
-  // Overrides of the entropy planner's travel prices (our variants only; the paper's use MLS),
+  // Overrides of the planners' travel prices (our variants except ours_i_mls; the paper's use MLS),
   // for measuring the moves / path trade-off. A variant run with one is labelled with it.
   std::optional<double> path_cost_per_m;
   std::optional<double> remaining_path_weight;
