@@ -8,14 +8,19 @@
 # the gateway link (node-2, same seeded store); before each, the gateway's node sim and bridge
 # are given (up to 90 s) to discover the vehicle and the fleet, as on a site where the gateway is
 # up long before a vehicle comes. Checks: both missions DONE, every stored reading of
-# each node in the archive exactly once, and duration(B) <= 1.5 x duration(A). Run C (node-3, 30 %
+# each node in the archive exactly once, and duration(B) <= 1.5 x duration(A). Run C (node-3, or node-(2 PAIRS + 1), 30 %
 # loss): the bridge is killed (SIGKILL) and restarted as the mission starts, then the gateway link
 # is cut for 60 s: the mission must end DONE or FAILED with an error text (never hang), and once
 # the link is back every reading of node-3 must still reach the archive exactly once.
 # Exits 77 (ctest SKIP) without root/netns/iptables or when the mission components are not built.
-#   field_netns_mission_test.sh BIN_DIR FIELD_PROFILES DOMAIN
+#   field_netns_mission_test.sh BIN_DIR PROFILES DOMAIN [PAIRS]
+# PAIRS (default 1) repeats runs A and B that many times (nodes 1..2*PAIRS), each pair checked the
+# same way, and prints every ratio: the figures of docs/field-link.md come from PAIRS=8.
 set -u
-bin=${1:?}; field_profiles=${2:?}; DOMAIN=${3:?}
+bin=${1:?}; field_profiles=${2:?}; DOMAIN=${3:?}; pairs=${4:-1}
+case "$pairs" in [1-9]|10) ;; *) echo "PAIRS must be 1..10, not '$pairs'"; exit 64 ;; esac
+life=$(( 400 + 60 * pairs ))   # seconds any long-lived process may live (a safety net; cleanup stops them)
+c=$(( 2 * pairs + 1 ))         # radio id of run C
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 source "$here/lib.sh"
@@ -51,7 +56,7 @@ plant: {model: physics, receiver_x_m: $rx, receiver_y_m: $ry, distal_m: 0.20}
 sim: {seed: 31}
 YAML
 }
-node_yaml 1; node_yaml 2; node_yaml 3
+for id in $(seq 1 "$c"); do node_yaml "$id"; done
 cat > "$FIELD_WORK/archive.yaml" <<YAML
 archive: {path: $FIELD_WORK/archive.sqlite, acker_id: fleet-archive}
 YAML
@@ -62,24 +67,24 @@ transport: {backend: serial, serial_port: $FIELD_WORK/modem$1}
 dds: {republish_s: 3, required_acker: fleet-archive}
 YAML
 }
-bridge_yaml 1; bridge_yaml 2; bridge_yaml 3
+for id in $(seq 1 "$c"); do bridge_yaml "$id"; done
 
-field_start discovery ip netns exec "$(ns fleet)" timeout 560 fastdds discovery -i 0 -l "${NETNS_ADDR[fleet]}" -p 11811
+field_start discovery ip netns exec "$(ns fleet)" timeout "$life" fastdds discovery -i 0 -l "${NETNS_ADDR[fleet]}" -p 11811
 sleep 1
-field_start archive ip netns exec "$(ns fleet)" timeout 560 "$bin/ipt-node-archive" "${common[@]}" --config "$FIELD_WORK/archive.yaml"
-field_start actuator ip netns exec "$(ns gantry)" timeout 560 "$bin/ipt-actuator" "${common[@]}" --config "$cfg/actuator-sim.yaml"
-field_start sensor ip netns exec "$(ns vehicle)" timeout 560 "$bin/ipt-sensor" "${common[@]}" --config "$cfg/sensor-sim.yaml" \
+field_start archive ip netns exec "$(ns fleet)" timeout "$life" "$bin/ipt-node-archive" "${common[@]}" --config "$FIELD_WORK/archive.yaml"
+field_start actuator ip netns exec "$(ns gantry)" timeout "$life" "$bin/ipt-actuator" "${common[@]}" --config "$cfg/actuator-sim.yaml"
+field_start sensor ip netns exec "$(ns vehicle)" timeout "$life" "$bin/ipt-sensor" "${common[@]}" --config "$cfg/sensor-sim.yaml" \
     --set plant.receiver_x_m=$rx --set plant.receiver_y_m=$ry
-field_start estimator ip netns exec "$(ns vehicle)" timeout 560 "$bin/ipt-estimator" "${common[@]}" --config "$cfg/estimator.yaml"
-field_start mission ip netns exec "$(ns vehicle)" timeout 560 "$bin/ipt-mission" "${common[@]}" --config "$cfg/mission.yaml" \
+field_start estimator ip netns exec "$(ns vehicle)" timeout "$life" "$bin/ipt-estimator" "${common[@]}" --config "$cfg/estimator.yaml"
+field_start mission ip netns exec "$(ns vehicle)" timeout "$life" "$bin/ipt-mission" "${common[@]}" --config "$cfg/mission.yaml" \
     --set collect.bridge=true
 
 run_mission() {  # radio id, loss
   local id=$1 loss=$2 out="$FIELD_WORK/missionctl$1.out"
   netns_loss "$loss"
-  field_start "node$id" ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node$id.yaml"
+  field_start "node$id" ip netns exec "$(ns gateway)" timeout "$life" "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node$id.yaml"
   field_wait 10 test -e "$FIELD_WORK/modem$id" || { field_log "node sim $id did not start"; field_stop "node$id" TERM; return 1; }
-  field_start "bridge$id" ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge$id.yaml"
+  field_start "bridge$id" ip netns exec "$(ns gateway)" timeout "$life" "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge$id.yaml"
   # The gateway's components are up long before a vehicle visits: wait until they have discovered
   # the vehicle and the fleet over the (lossy) link, so that the mission's duration measures the
   # mission, not Fast DDS discovery (its endpoint discovery repairs a loss with a fixed 1 s
@@ -125,45 +130,53 @@ phase() { sed -n 's/^RESULT //p' "$1" | tail -n 1 | sed -n 's/.*"phase":"\([A-Z_
 
 start=$(date +%s)
 rc=0
-run_mission 1 0 || rc=1
-run_mission 2 0.3 || rc=1
+for k in $(seq 1 "$pairs"); do
+  run_mission $(( 2 * k - 1 )) 0 || rc=1
+  run_mission $(( 2 * k )) 0.3 || rc=1
+done
 # Run C: bridge kill and a 60 s outage during the mission.
 netns_loss 0.3
-field_start node3 ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node3.yaml"
-field_wait 10 test -e "$FIELD_WORK/modem3" || rc=1
-field_start bridge3 ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge3.yaml"
-field_log "run 3: loss 0.3, recharge of node-3 with a bridge kill and a 60 s outage"
-field_start missionctl3 ip netns exec "$(ns fleet)" timeout 110 "$bin/ipt-missionctl" --profiles "$profiles" --qos-set field \
-    --domain "$DOMAIN" --log-level warn recharge --node node-3 --truth "$rx,$ry" --timeout 100 --quiet
+field_start "node$c" ip netns exec "$(ns gateway)" timeout "$life" "$bin/ipt-node-sim" "${common[@]}" --config "$FIELD_WORK/node$c.yaml"
+field_wait 10 test -e "$FIELD_WORK/modem$c" || rc=1
+field_start "bridge$c" ip netns exec "$(ns gateway)" timeout "$life" "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge$c.yaml"
+field_log "run C: loss 0.3, recharge of node-$c with a bridge kill and a 60 s outage"
+field_start missionctlC ip netns exec "$(ns fleet)" timeout 110 "$bin/ipt-missionctl" --profiles "$profiles" --qos-set field \
+    --domain "$DOMAIN" --log-level warn recharge --node "node-$c" --truth "$rx,$ry" --timeout 100 --quiet
 sleep 3
-field_stop bridge3 KILL
-field_start bridge3 ip netns exec "$(ns gateway)" timeout 560 "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge3.yaml"
+field_stop "bridge$c" KILL
+field_start "bridge$c" ip netns exec "$(ns gateway)" timeout "$life" "$bin/ipt-bridge" "${common[@]}" --config "$FIELD_WORK/bridge$c.yaml"
 sleep 2
 netns_cut on
-field_log "run 3: bridge restarted, link cut; archive holds $(node_view 3) readings of node-3"
+field_log "run C: bridge restarted, link cut; archive holds $(node_view "$c") readings of node-$c"
 sleep 60
 netns_cut off
-field_log "run 3: link back; archive holds $(node_view 3) readings of node-3"
-wait "$(field_pid missionctl3)"; rc3=$?
-field_wait 60 node_done 3
-p3=$(phase "$FIELD_WORK/missionctl3.log")
-err3=$(sed -n 's/^RESULT //p' "$FIELD_WORK/missionctl3.log" | tail -n 1 | sed -n 's/.*"error_text":"\([^"]*\)".*/\1/p')
-field_log "run 3: mission ended ${p3:-?} (missionctl exit $rc3)${err3:+: $err3}"
-case "$p3" in DONE) ;; FAILED) [ -n "$err3" ] || rc=1 ;; *) rc=1 ;; esac
-check_node 3 || rc=1
-d1=$(duration "$FIELD_WORK/missionctl1.out"); d2=$(duration "$FIELD_WORK/missionctl2.out")
-p1=$(phase "$FIELD_WORK/missionctl1.out"); p2=$(phase "$FIELD_WORK/missionctl2.out")
-field_log "mission without loss: ${p1:-?} in ${d1:-?} s; with 30 % loss on the gateway link: ${p2:-?} in ${d2:-?} s"
-[ "$p1" = DONE ] && [ "$p2" = DONE ] || rc=1
-check_node 1 || rc=1
-check_node 2 || rc=1
-if [ -n "$d1" ] && [ -n "$d2" ]; then
-  ratio=$(awk -v a="$d1" -v b="$d2" 'BEGIN{printf "%.2f", b/a}')
-  field_log "duration ratio (loss / no loss) = $ratio (target <= 1.5)"
-  awk -v r="$ratio" 'BEGIN{exit !(r <= 1.5)}' || rc=1
-else
-  rc=1
-fi
+field_log "run C: link back; archive holds $(node_view "$c") readings of node-$c"
+wait "$(field_pid missionctlC)"; rcC=$?
+field_wait 60 node_done "$c"
+pC=$(phase "$FIELD_WORK/missionctlC.log")
+errC=$(sed -n 's/^RESULT //p' "$FIELD_WORK/missionctlC.log" | tail -n 1 | sed -n 's/.*"error_text":"\([^"]*\)".*/\1/p')
+field_log "run C: mission ended ${pC:-?} (missionctl exit $rcC)${errC:+: $errC}"
+case "$pC" in DONE) ;; FAILED) [ -n "$errC" ] || rc=1 ;; *) rc=1 ;; esac
+check_node "$c" || rc=1
+ratios=""
+for k in $(seq 1 "$pairs"); do
+  a=$(( 2 * k - 1 )); b=$(( 2 * k ))
+  da=$(duration "$FIELD_WORK/missionctl$a.out"); db=$(duration "$FIELD_WORK/missionctl$b.out")
+  pa=$(phase "$FIELD_WORK/missionctl$a.out"); pb=$(phase "$FIELD_WORK/missionctl$b.out")
+  field_log "pair $k: mission without loss (node-$a): ${pa:-?} in ${da:-?} s; with 30 % loss on the gateway link (node-$b): ${pb:-?} in ${db:-?} s"
+  [ "$pa" = DONE ] && [ "$pb" = DONE ] || rc=1
+  check_node "$a" || rc=1
+  check_node "$b" || rc=1
+  if [ -n "$da" ] && [ -n "$db" ]; then
+    ratio=$(awk -v a="$da" -v b="$db" 'BEGIN{printf "%.2f", b/a}')
+    field_log "pair $k: duration ratio (loss / no loss) = $ratio (target <= 1.5)"
+    ratios="$ratios $ratio"
+    awk -v r="$ratio" 'BEGIN{exit !(r <= 1.5)}' || rc=1
+  else
+    rc=1
+  fi
+done
+field_log "duration ratios of $pairs pair(s):$ratios"
 field_log "total $(( $(date +%s) - start )) s"
 [ $rc -eq 0 ] && echo "field netns mission: PASS" || { echo "field netns mission: FAIL"; cat "$FIELD_WORK"/missionctl*.out; tail -n 15 "$FIELD_WORK"/*.log; }
 exit $rc
