@@ -97,7 +97,9 @@ int Program::run(int argc, char** argv, const std::function<int(const Context&)>
   }
   options_.profiles_path = resolve_profiles_path(options_.profiles_path);
   if (const std::string err = qos_set_error(options_.qos_set); !err.empty()) {
-    std::cerr << name_ << ": QoS set (--qos-set or IPT_QOS_SET) " << err << "\n";  // the env skips CLI11's check
+    // CLI11's check above covers the option (and names it even when parsing fails for another
+    // reason); this one covers the environment, which CLI11 never checks.
+    std::cerr << name_ << ": QoS set (--qos-set or IPT_QOS_SET) " << err << "\n";
     return kExitUsage;
   }
   if (!options_.qos_set.empty() && !options_.profiles_path.empty()) {
