@@ -14,6 +14,21 @@ import urllib.error
 import urllib.request
 
 _procs = []
+_workdir = None
+
+
+def _print_log_tails(lines=25):
+    """The last lines of every process log, so a failure in CI shows what the processes saw."""
+    if not _workdir or not os.path.isdir(_workdir):
+        return
+    for name in sorted(os.listdir(_workdir)):
+        if not name.endswith(".log"):
+            continue
+        with open(os.path.join(_workdir, name), errors="replace") as f:
+            tail = f.readlines()[-lines:]
+        print(f"----- last {len(tail)} lines of {name} -----")
+        sys.stdout.write("".join(tail))
+    sys.stdout.flush()
 
 
 def _stop_all(*_):
@@ -23,7 +38,14 @@ def _stop_all(*_):
         sys.exit(1)
 
 
+def _excepthook(kind, value, tb):
+    sys.__excepthook__(kind, value, tb)
+    _stop_all()
+    _print_log_tails()
+
+
 atexit.register(_stop_all)
+sys.excepthook = _excepthook
 signal.signal(signal.SIGTERM, _stop_all)
 
 
@@ -34,6 +56,8 @@ def args(description):
     ap.add_argument("--domain", type=int, required=True)
     ap.add_argument("--workdir", required=True)
     a = ap.parse_args()
+    global _workdir
+    _workdir = a.workdir
     shutil.rmtree(a.workdir, ignore_errors=True)
     os.makedirs(a.workdir)
     return a
@@ -114,6 +138,7 @@ vehicle:
   settle_s: 0.2
   reading_s: 0.2
   target_energy_j: 15
+  charge_timeout_s: 10
   charge_power_w: 8
   failure_probability: 0.25
   particles: 800

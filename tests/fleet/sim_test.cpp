@@ -120,5 +120,55 @@ TEST(FleetSim, UnackedChunksAreResent) {
   EXPECT_GT(r.records, sim.records_sent());  // re-sent copies of the same records
 }
 
+// The parameters of tests/fleet/fleet_harness.py. The simulator runs on the wall clock, so a
+// run's random stream depends on its step times: every seed and step must reach the quota, and
+// no mission may outlast its phases' budgets (a converged-but-wrong estimate must not charge
+// forever at near-zero coupling).
+TEST(FleetSim, EveryMissionEndsInBoundedTime) {
+  SimParams p;
+  p.vehicles = 3;
+  p.nodes = 12;
+  p.missions_per_vehicle = 6;
+  p.travel_min_s = 4;
+  p.travel_max_s = 6;
+  p.gantry_speed_m_s = 0.25;
+  p.settle_s = 0.2;
+  p.reading_s = 0.2;
+  p.target_energy_j = 15;
+  p.charge_power_w = 8;
+  p.failure_probability = 0.25;
+  p.particles = 800;
+  p.cloud_particles = 300;
+  p.charge_timeout_s = 10;
+  const std::int64_t start = 1'700'000'000'000'000'000LL;
+  double worst_s = 0;
+  int worst_seed = 0;
+  for (int seed = 1; seed <= 200; ++seed) {
+    std::mt19937_64 g(static_cast<std::uint64_t>(seed));
+    FleetSim sim(p, g, start);
+    Recorder r;
+    const std::int64_t dt_ns = 40'000'000LL + 5'000'000LL * (seed % 5);  // 40..60 ms steps
+    std::int64_t now = start;
+    while (!sim.quota_done() && now - start < 300'000'000'000LL) {
+      now += dt_ns;
+      sim.step(now, r);
+    }
+    const double t = static_cast<double>(now - start) * 1e-9;
+    for (const MissionTruth& m : sim.finished()) {
+      // Charged to the target within the timeout: coupling >= 15 J / (8 W * 10 s), i.e. within 18 cm.
+      if (m.outcome == Phase::kDone) {
+        EXPECT_LT(m.error_m, 0.18) << "seed " << seed << " " << m.vehicle_id << " charged " << m.error_m << " m off";
+      }
+    }
+    EXPECT_TRUE(sim.quota_done()) << "seed " << seed << ": " << sim.finished().size() << " of 18 missions after "
+                                  << t << " s";
+    if (t > worst_s) {
+      worst_s = t;
+      worst_seed = seed;
+    }
+  }
+  std::printf("slowest quota: %.1f s (seed %d)\n", worst_s, worst_seed);
+}
+
 }  // namespace
 }  // namespace ipt::fleet

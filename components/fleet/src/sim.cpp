@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "ipt/fleet/monitor_core.hpp"  // thin_cloud
@@ -54,6 +55,8 @@ ipt::config::Schema sim_schema() {
   s.add_double("vehicle.signal_noise_a", d.signal_noise_a, 0.0, 1.0, "A", "Std of the I_in reading noise");
   s.add_double("vehicle.charge_power_w", d.charge_power_w, 0.01, 1000.0, "W", "Received power when aligned");
   s.add_double("vehicle.target_energy_j", d.target_energy_j, 0.1, 1e7, "J", "Energy delivered per mission");
+  s.add_double("vehicle.charge_timeout_s", d.charge_timeout_s, 0.1, 864000.0, "s",
+               "Target energy must be reached within this (a wrong estimate charges at near-zero coupling)");
   s.add_double("vehicle.failure_probability", d.failure_probability, 0.0, 1.0, "",
                "Chance that a mission hits an injected fault (silent sensor, refused move, GRBL alarm)");
   s.add_double("vehicle.status_period_s", d.status_period_s, 0.05, 60.0, "s", "MissionStatus heartbeat");
@@ -93,6 +96,7 @@ SimParams sim_params(const ipt::config::Config& c) {
   p.signal_noise_a = c.get_double("vehicle.signal_noise_a");
   p.charge_power_w = c.get_double("vehicle.charge_power_w");
   p.target_energy_j = c.get_double("vehicle.target_energy_j");
+  p.charge_timeout_s = c.get_double("vehicle.charge_timeout_s");
   p.failure_probability = c.get_double("vehicle.failure_probability");
   p.status_period_s = c.get_double("vehicle.status_period_s");
   p.gantry_rest_period_s = c.get_double("vehicle.gantry_rest_period_s");
@@ -337,6 +341,7 @@ void FleetSim::measure(Vehicle& v, double t, std::int64_t now_ns, Sink& sink) {
   if (converged) {
     m.phase = Phase::kCharging;
     v.state = VState::kCharging;
+    v.state_until_s = t + p_.charge_timeout_s;
     publish_status(v, now_ns, sink);
     return;
   }
@@ -541,6 +546,14 @@ void FleetSim::step(std::int64_t now_ns, Sink& sink) {
       }
       case VState::kCharging: {
         Node& n = nodes_[static_cast<std::size_t>(v.node)];
+        if (t >= v.state_until_s) {
+          // The mission's charging timeout: the estimate converged somewhere the receiver is not.
+          char text[160];
+          std::snprintf(text, sizeof text, "target energy %.1f J not reached within %.1f s (%.1f J)",
+                        m.target_energy_j, p_.charge_timeout_s, m.energy_delivered_j);
+          finish(v, Phase::kFailed, text, now_ns, sink);
+          break;
+        }
         const double err = std::hypot(v.gx - v.rx, v.gy - v.ry);
         const double coupling = std::exp(-err * err / (2 * 0.1 * 0.1));
         const double power_w = p_.charge_power_w * coupling * (1.0 + 0.02 * std::normal_distribution<double>()(rng_));

@@ -101,6 +101,8 @@ SimRunStats run_sim(const SimRunOptions& o, ipt::dds::Participant& participant, 
   auto next = std::chrono::steady_clock::now();
   double quota_done_at_s = -1;
   std::size_t reported = 0;
+  double slowest_step_s = 0;
+  std::uint64_t slow_steps = 0;
   while (!stop.load() && !ipt::shutdown::requested()) {
     const std::int64_t now = ipt::time::now_ns();
     const double t = static_cast<double>(now - start_ns) * 1e-9;
@@ -111,11 +113,20 @@ SimRunStats run_sim(const SimRunOptions& o, ipt::dds::Participant& participant, 
       acks_received += acks.size();
       acks.clear();
     }
+    const auto step_start = std::chrono::steady_clock::now();
     sim.step(now, sink);
+    const double step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
+    if (step_s > slowest_step_s) slowest_step_s = step_s;
+    if (step_s > 0.5) {
+      // A step only computes and writes; this long means DDS writes blocked (or the host starved us).
+      ++slow_steps;
+      spdlog::warn("simulation step took {:.2f} s at t = {:.1f} s ({} slow steps so far)", step_s, t, slow_steps);
+    }
     for (; reported < sim.finished().size(); ++reported) {
       const MissionTruth& m = sim.finished()[reported];
-      spdlog::debug("{} mission {} at {}: {} (error {:.1f} mm)", m.vehicle_id, m.mission_id, m.node_id,
-                    phase_name(m.outcome), m.error_m * 1000);
+      spdlog::info("t = {:.1f} s: {} mission {} at {}: {} (error {:.1f} mm), {} of {} finished", t, m.vehicle_id,
+                   m.mission_id, m.node_id, phase_name(m.outcome), m.error_m * 1000, reported + 1,
+                   o.params.missions_per_vehicle * o.params.vehicles);
     }
     if (sim.quota_done()) {
       if (quota_done_at_s < 0) {
@@ -143,6 +154,7 @@ SimRunStats run_sim(const SimRunOptions& o, ipt::dds::Participant& participant, 
                "{} acks, {} chunks unacknowledged",
                stats.samples_written, stats.writes_refused, stats.missions_finished, sim.records_sent(),
                acks_received, sim.unacked_chunks());
+  spdlog::info("ipt-fleet-sim: slowest step {:.3f} s, {} steps over 0.5 s", slowest_step_s, slow_steps);
   return stats;
 }
 

@@ -49,6 +49,7 @@ struct SimParams {
   double signal_noise_a{0.01};
   double charge_power_w{8.0};
   double target_energy_j{80.0};
+  double charge_timeout_s{60.0};  // like the mission's charging.timeout_s: a wrong estimate fails, never charges forever
   double failure_probability{0.05};
   double status_period_s{1.0};
   double gantry_rest_period_s{1.0};
