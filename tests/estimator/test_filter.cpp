@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <set>
 #include <vector>
 
 #include "analytic_model.hpp"
@@ -254,6 +255,56 @@ TEST(ParticleFilter, MetropolisRejuvenationConcentratesOnTruth) {
   EXPECT_LT(distance_m(e.mode, truth), 0.004) << e.mode.x_m << ", " << e.mode.y_m;
   EXPECT_NEAR(e.mode_h_m, true_h, 0.006);
   EXPECT_GT(e.mode_mass, 0.9);
+}
+
+// The paper's SIR resamples once, when the signal first passes Z. With a sharp likelihood the
+// weights are nearly degenerate then, so exact copies leave a handful of distinct positions (the
+// run can only end on one of them); a kernel around each copy leaves a field of distinct
+// positions, spread about the kernel's width around the parents.
+TEST(ParticleFilter, OnceAboveThresholdKernelKeepsAFieldWhereCopiesCollapse) {
+  AnalyticModel m;
+  auto distinct_after = [&](bool kernel, double& spread_m) {
+    FilterConfig c;
+    c.particles = 1875;
+    c.resampling = ResamplingPolicy::kOnceAboveThreshold;
+    c.scheme = ResamplingScheme::kMultinomial;
+    c.threshold_fraction = 0.02;
+    if (kernel) {
+      c.move = MoveStep::kJitter;
+      c.jitter_factor = 1e-9;
+      c.min_move_scale_m = 0.0092;
+    }
+    ParticleFilter f(c, tables_for(c));
+    Rng rng(5);
+    f.initialize(rng);
+    const Pose2 truth{0.41, 0.37}, at{0.45, 0.40};  // 5 cm off: coupled, above Z
+    SignalValues v;
+    v.input_current_a = m.expected(SignalKind::kInputCurrent, distance_m(at, truth), 0.1975);
+    v.current_sigma_a = 0.0005;
+    EXPECT_TRUE(f.observe(at, v, ReadingMode::kSettled, rng));  // resampled now
+    EXPECT_FALSE(f.observe(at, v, ReadingMode::kSettled, rng)) << "resampled a second time";
+    std::set<std::pair<float, float>> pos;
+    double mx = 0, my = 0;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      pos.insert({f.x(i), f.y(i)});
+      mx += f.x(i);
+      my += f.y(i);
+    }
+    mx /= f.size();
+    my /= f.size();
+    double var = 0;
+    for (std::size_t i = 0; i < f.size(); ++i) var += std::pow(f.x(i) - mx, 2) + std::pow(f.y(i) - my, 2);
+    spread_m = std::sqrt(var / (2.0 * f.size()));
+    return pos.size();
+  };
+  double copies_spread = 0, kernel_spread = 0;
+  const std::size_t copies = distinct_after(false, copies_spread);
+  const std::size_t field = distinct_after(true, kernel_spread);
+  std::printf("after the one resampling: %zu distinct positions with copies (spread %.1f mm), %zu with the kernel (%.1f mm)\n",
+              copies, copies_spread * 1e3, field, kernel_spread * 1e3);
+  EXPECT_LT(copies, 100u) << "exact copies";
+  EXPECT_GT(field, 1500u) << "kernel";
+  EXPECT_GT(kernel_spread, copies_spread);
 }
 
 TEST(ParticleFilter, SameSeedSameBits) {

@@ -43,6 +43,24 @@ TEST(InTheLoop, PaperSisAlignsWithinAFewCentimetres) {
   EXPECT_GE(aligned, 9);
 }
 
+// The paper's SIR resamples once. With exact copies few positions survive and runs end on them,
+// centimetres off; with a kernel around each copy the same trials end closer.
+TEST(InTheLoop, KernelSirEndsCloserThanCopiesSir) {
+  Fixture& f = nominal();
+  auto mean_error = [&](const std::string& v) {
+    const SessionConfig c = make_variant(v, f.sc, f.info);
+    AlignmentSession s(f.info.model);
+    double sum = 0;
+    const int n = 60;
+    for (int k = 0; k < n; ++k) sum += run_one(f.sc, f.info, c, s, 3, k).error_m;
+    return sum / n;
+  };
+  const double copies = mean_error("sir2d_i"), kernel = mean_error("sir2d_i_kernel");
+  std::printf("SIR mean error over 60 trials: copies %.1f mm, kernel %.1f mm\n", copies * 1e3, kernel * 1e3);
+  EXPECT_LT(kernel, copies);
+  EXPECT_LT(kernel, 0.015);
+}
+
 TEST(InTheLoop, OursAlignsToMillimetres) {
   Fixture& f = nominal();
   const SessionConfig c = make_variant("ours_i", f.sc, f.info);

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string scenario_path;
   AlignOptions align;
-  std::string variants = "sis2d_i,sis2d_v,sis2d_c,sir2d_i,sir2d_v,sis3d_i,sis3d_v,ours";
+  std::string variants = "sis2d_i,sis2d_v,sis2d_c,sir2d_i,sir2d_v,sir2d_i_kernel,sir2d_v_kernel,sis3d_i,sis3d_v,ours";
   bool json = false;
   CLI::App* a = app.add_subcommand("align", "Seeded alignment trials on the plant simulator");
   a->add_option("--scenario", scenario_path, "Scenario YAML (required)")->check(CLI::ExistingFile);

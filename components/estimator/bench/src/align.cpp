@@ -78,7 +78,8 @@ ModelInfo build_filter_model(const Scenario& sc, std::uint64_t seed) {
 
 const std::vector<std::string>& known_variants() {
   static const std::vector<std::string> names = {
-      "sis2d_i", "sis2d_v", "sis2d_c", "sir2d_i", "sir2d_v", "sis3d_i", "sis3d_v",
+      "sis2d_i", "sis2d_v", "sis2d_c", "sir2d_i", "sir2d_v", "sir2d_i_kernel", "sir2d_v_kernel",
+      "sis3d_i", "sis3d_v",
       "ours", "ours_i", "ours_v", "ours_c", "ours_i_mls", "ours_i_settled", "ours_i_expected"};
   return names;
 }
@@ -125,7 +126,11 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
   };
   const bool paper = name.rfind("sis", 0) == 0 || name.rfind("sir", 0) == 0;
   if (paper) {
-    if (name.size() != 7 || name[5] != '_' || (name[6] != 'i' && name[6] != 'v' && name[6] != 'c')) {
+    // sir2d_i_kernel, sir2d_v_kernel: the SIR with a kernel around each resampled copy.
+    const std::string kSuffix = "_kernel";
+    const bool kernel = name.size() == 7 + kSuffix.size() && name.compare(0, 3, "sir") == 0 &&
+                        name.compare(7, kSuffix.size(), kSuffix) == 0;
+    if ((name.size() != 7 && !kernel) || name[5] != '_' || (name[6] != 'i' && name[6] != 'v' && name[6] != 'c')) {
       throw std::invalid_argument("unknown variant '" + name + "'");
     }
     c.signal = signal_of(name[6]);
@@ -137,6 +142,16 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
       c.filter.resampling = ResamplingPolicy::kOnceAboveThreshold;
       c.filter.scheme = ResamplingScheme::kMultinomial;
       c.filter.threshold_fraction = 0.02;
+      if (kernel) {
+        // Section 2.2.2: resampling "produces a dense field of particles in areas where the hidden
+        // coil is most probably located". Copies of a few parents are not a field: each copy is
+        // drawn around its parent with a Gaussian kernel of half the prior's particle spacing
+        // (9.2 mm for 1875 particles on 80 x 80 cm). Still one multinomial resampling, once.
+        c.filter.move = MoveStep::kJitter;
+        c.filter.jitter_factor = 1e-9;  // no spread-relative part: the kernel alone
+        c.filter.min_move_scale_m =
+            0.5 * std::sqrt(sc.workspace.size_x_m * sc.workspace.size_y_m / std::max(1, c.filter.particles));
+      }
     } else {
       c.filter.resampling = ResamplingPolicy::kNever;
     }

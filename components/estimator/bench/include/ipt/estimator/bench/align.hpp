@@ -8,6 +8,9 @@
 //   paper, as in Table 4 (mls planner, settled readings only, Gaussian likelihood eq. 14):
 //     sis2d_i  sis2d_v  sis2d_c  sir2d_i  sir2d_v  sis3d_i  sis3d_v
 //     (_i current, _v voltage, _c both multiplied; 3D = 5 discrete h planes)
+//     sir2d_i_kernel  sir2d_v_kernel: the SIR whose one multinomial resampling draws each copy
+//     around its parent (a Gaussian kernel of half the prior's particle spacing), the "dense
+//     field" of Section 2.2.2; plain sir2d_* keep exact copies
 //   ours: ESS-triggered systematic resampling with Metropolis rejuvenation, marginalised gain,
 //     continuous h, low-discrepancy prior, the entropy planner, current sampled on the move:
 //     ours (the scenario's signal), ours_i, ours_v, ours_c
