@@ -55,6 +55,8 @@ planner:
   mirror_aware: true
   # entropy: share of a candidate's expected remaining distance to the receiver charged as path (0 = this move only) range [0, 10]
   remaining_path_weight: 0.5
+  # entropy: also plan bent moves (one command through a via point) for this many best straight candidates; they pay off with on-move samples (0 = straight moves only) range [0, 64]
+  via_candidates: 6
 noise:
   # Std of a settled (averaged) I_in reading [A] range [1e-06, 1] A
   current_sigma_a: 0.003

@@ -2,6 +2,8 @@
 // clamped), duplicates, settle dwell, stop, and each failure knob.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "ipt/actuator/gantry_controller.hpp"
 #include "ipt/actuator/sim_gantry.hpp"
 
@@ -16,7 +18,7 @@ struct SimRig {
   std::uint64_t next_id{1};
   SimRig(SimGantryParams sp = {}, ControllerParams cp = {}) : sim(sp), ctl(sim, cp) { ctl.start(t); }
   std::uint64_t cmd(CommandKind k, double x = 0, double y = 0, double speed = 0) {
-    Command c{next_id++, k, x, y, speed};
+    Command c{next_id++, k, x, y, speed, {}};
     ctl.handle(c, t);
     return c.id;
   }
@@ -54,6 +56,63 @@ TEST(ActuatorController, MoveCompletesOnlyAfterSettleDwell) {
   EXPECT_NEAR(r.ctl.status().x_m, 0.5, 1e-9);
 }
 
+// A bent MOVE_TO: the gantry passes through the via point without settling there, and settles
+// (COMPLETED) only at the target.
+TEST(ActuatorController, BentMoveGoesThroughItsViaPointAndSettlesOnlyAtTheTarget) {
+  ControllerParams cp;
+  cp.settle_dwell_s = 0.3;
+  SimRig r(fast(), cp);  // starts at (0.4, 0.4)
+  Command c{r.next_id++, CommandKind::kMoveTo, 0.6, 0.4, 0, {{0.5, 0.55}}};
+  r.ctl.handle(c, r.t);
+  EXPECT_EQ(r.ctl.status().result, Result::kAccepted) << r.ctl.status().fault_text;
+  double closest_to_via = 1.0, max_y = 0.0;
+  bool settled_early = false;
+  ASSERT_TRUE(r.run(
+      [&](const GantryStatus& s) {
+        closest_to_via = std::min(closest_to_via, std::hypot(s.x_m - 0.5, s.y_m - 0.55));
+        max_y = std::max(max_y, s.y_m);
+        if (s.phase == Phase::kSettled && std::hypot(s.x_m - 0.6, s.y_m - 0.4) > 1e-6) settled_early = true;
+        return s.phase == Phase::kSettled;
+      },
+      20.0));
+  EXPECT_FALSE(settled_early) << "SETTLED before the target";
+  EXPECT_LT(closest_to_via, 1e-3) << "never passed through the via point";
+  EXPECT_NEAR(max_y, 0.55, 1e-3);
+  EXPECT_EQ(r.ctl.status().command_id, c.id);
+  EXPECT_EQ(r.ctl.status().result, Result::kCompleted) << r.ctl.status().fault_text;
+  EXPECT_NEAR(r.ctl.status().x_m, 0.6, 1e-9);
+  EXPECT_NEAR(r.ctl.status().y_m, 0.4, 1e-9);
+}
+
+TEST(ActuatorController, ViaOutsideTheWorkspaceRefusesTheWholeMove) {
+  SimRig r(fast());
+  Command c{r.next_id++, CommandKind::kMoveTo, 0.5, 0.5, 0, {{0.45, 0.45}, {0.9, 0.5}}};
+  r.ctl.handle(c, r.t);
+  EXPECT_EQ(r.ctl.status().result, Result::kRefused);
+  EXPECT_NE(r.ctl.status().fault_text.find("via point 2"), std::string::npos) << r.ctl.status().fault_text;
+  r.run([](const GantryStatus&) { return false; }, 0.2);
+  EXPECT_NEAR(r.ctl.status().x_m, 0.4, 1e-12) << "the gantry moved after a refused command";
+  Command many{r.next_id++, CommandKind::kMoveTo, 0.5, 0.5, 0, std::vector<Waypoint>(kMaxVia + 1, Waypoint{0.4, 0.5})};
+  r.ctl.handle(many, r.t);
+  EXPECT_EQ(r.ctl.status().result, Result::kRefused);
+  EXPECT_NE(r.ctl.status().fault_text.find("at most"), std::string::npos) << r.ctl.status().fault_text;
+}
+
+TEST(ActuatorController, StopDuringTheFirstLegCancelsTheRest) {
+  SimRig r(fast());
+  Command c{r.next_id++, CommandKind::kMoveTo, 0.6, 0.4, 0, {{0.4, 0.7}}};
+  r.ctl.handle(c, r.t);
+  ASSERT_TRUE(r.run([](const GantryStatus& s) { return s.y_m > 0.5; }, 10.0));
+  const auto stop = r.cmd(CommandKind::kStop);
+  ASSERT_TRUE(r.run([](const GantryStatus& s) { return s.phase == Phase::kSettled; }, 5.0));
+  EXPECT_EQ(r.ctl.status().command_id, stop);
+  EXPECT_EQ(r.ctl.status().result, Result::kCancelled);
+  const double y = r.ctl.status().y_m, x = r.ctl.status().x_m;
+  r.run([](const GantryStatus&) { return false; }, 2.0);
+  EXPECT_NEAR(r.ctl.status().x_m, x, 1e-12) << "went on to the next leg after STOP";
+  EXPECT_NEAR(r.ctl.status().y_m, y, 1e-12);
+}
+
 TEST(ActuatorController, OutsideWorkspaceIsRefusedNeverClamped) {
   SimRig r(fast());
   for (auto [x, y] : {std::pair{0.9, 0.4}, {-0.01, 0.4}, {0.4, 0.81}}) {
@@ -72,11 +131,11 @@ TEST(ActuatorController, OutsideWorkspaceIsRefusedNeverClamped) {
 
 TEST(ActuatorController, DuplicateCommandIsIgnored) {
   SimRig r(fast());
-  Command c{7, CommandKind::kMoveTo, 0.45, 0.45, 0};
+  Command c{7, CommandKind::kMoveTo, 0.45, 0.45, 0, {}};
   r.ctl.handle(c, r.t);
   ASSERT_TRUE(r.run([](const GantryStatus& s) { return s.result == Result::kCompleted; }, 10.0));
   // The same id again (a retry whose answer was lost), even with another target: nothing moves.
-  Command dup{7, CommandKind::kMoveTo, 0.1, 0.1, 0};
+  Command dup{7, CommandKind::kMoveTo, 0.1, 0.1, 0, {}};
   EXPECT_TRUE(r.ctl.handle(dup, r.t));  // asks for a re-publish
   r.run([](const GantryStatus&) { return false; }, 1.0);
   EXPECT_EQ(r.ctl.status().command_id, 7u);

@@ -96,6 +96,57 @@ TEST(GrblDriver, BannerUnlockAndJogToSettled) {
   EXPECT_NEAR(rig.ctl->status().y_m, 0.3, 1e-3);
 }
 
+// A bent MOVE_TO over the real protocol: one $J= jog per leg, the second sent once GRBL reports
+// Idle at the via point, SETTLED only at the target.
+TEST(GrblDriver, BentMoveIsOneJogPerLeg) {
+  Rig rig({"start_x_mm=400", "start_y_mm=400"});
+  ASSERT_TRUE(rig.run_until(settled, 5.0)) << rig.describe();
+  Command c;
+  c.id = rig.next_id++;
+  c.kind = CommandKind::kMoveTo;
+  c.x_m = 0.5;
+  c.y_m = 0.4;
+  c.speed_m_s = 0.03;
+  c.via = {{0.45, 0.48}};
+  rig.ctl->handle(c, ipt::time::monotonic_s());
+  EXPECT_EQ(rig.ctl->status().result, Result::kAccepted) << rig.describe();
+  double max_y = 0;
+  bool settled_early = false;
+  ASSERT_TRUE(rig.run_until(
+      [&](const GantryStatus& s) {
+        max_y = std::max(max_y, s.y_m);
+        if (s.phase == Phase::kSettled && s.command_id == c.id && s.result != Result::kCompleted) settled_early = true;
+        return s.phase == Phase::kSettled && s.command_id == c.id;
+      },
+      15.0))
+      << rig.describe();
+  EXPECT_FALSE(settled_early) << rig.describe();
+  EXPECT_EQ(rig.ctl->status().result, Result::kCompleted) << rig.describe();
+  EXPECT_NEAR(max_y, 0.48, 1e-3) << rig.describe();
+  EXPECT_NEAR(rig.ctl->status().x_m, 0.5, 1e-3);
+  EXPECT_NEAR(rig.ctl->status().y_m, 0.4, 1e-3);
+}
+
+// The second leg's jog answered error:N: the command fails at the via point, the gantry is fine.
+TEST(GrblDriver, RejectedSecondLegFailsTheBentMoveAtTheViaPoint) {
+  Rig rig({"start_x_mm=400", "start_y_mm=400", "faults.error_on_jog=2", "faults.error_code=15"});
+  ASSERT_TRUE(rig.run_until(settled, 5.0)) << rig.describe();
+  Command c;
+  c.id = rig.next_id++;
+  c.kind = CommandKind::kMoveTo;
+  c.x_m = 0.5;
+  c.y_m = 0.4;
+  c.speed_m_s = 0.03;
+  c.via = {{0.45, 0.48}};
+  rig.ctl->handle(c, ipt::time::monotonic_s());
+  ASSERT_TRUE(rig.run_until([&](const GantryStatus& s) { return s.command_id == c.id && s.result == Result::kFailed; }, 15.0))
+      << rig.describe();
+  EXPECT_NE(rig.ctl->status().fault_text.find("error:15"), std::string::npos) << rig.describe();
+  EXPECT_NEAR(rig.ctl->status().x_m, 0.45, 1e-3) << rig.describe();
+  EXPECT_NEAR(rig.ctl->status().y_m, 0.48, 1e-3) << rig.describe();
+  EXPECT_NE(rig.ctl->status().phase, Phase::kFault) << rig.describe();
+}
+
 TEST(GrblDriver, HomesOnStartupAndOnCommand) {
   GrblParams gp;
   gp.startup = "home";
@@ -278,7 +329,7 @@ TEST(GrblDriver, ReconnectsWhenThePortAppearsAndAfterAControllerRestart) {
   ASSERT_TRUE(run_until(faulted, 3.0)) << ctl.status().fault_text;
   Child fake2(argv, dir / "fake2.log");
   ASSERT_TRUE(run_until(settled, 5.0)) << ctl.status().fault_text << "\n" << fake2.log();
-  Command c{1, CommandKind::kMoveTo, 0.45, 0.45, 0.03};
+  Command c{1, CommandKind::kMoveTo, 0.45, 0.45, 0.03, {}};
   ctl.handle(c, ipt::time::monotonic_s());
   ASSERT_TRUE(run_until([](const GantryStatus& s) { return s.command_id == 1 && s.result == Result::kCompleted; }, 10.0))
       << ctl.status().fault_text;

@@ -29,20 +29,21 @@ SessionConfig ours(const std::string& planner) {
   c.filter.resampling = ResamplingPolicy::kEss;
   c.filter.move = MoveStep::kMetropolis;
   c.filter.init = InitLayout::kLowDiscrepancy;
-  c.planner.kind = planner == "entropy_bonus" || planner == "entropy_ours" ? "entropy" : planner;
+  c.planner.kind = planner == "entropy_bonus" || planner == "entropy_ours" || planner == "entropy_bent" ? "entropy" : planner;
   c.planner.path_cost_per_m = planner == "entropy" ? 2.0 : 0.5;
   if (planner == "entropy_bonus") {
     c.planner.path_cost_per_m = 3.0;
     c.planner.align_bonus = 1.0;
     c.planner.stop_radius_m = 0.007;
   }
-  if (planner == "entropy_ours") {
+  if (planner == "entropy_ours" || planner == "entropy_bent") {
     c.planner.path_cost_per_m = 3.0;
     c.planner.mirror_aware = true;
     c.planner.remaining_path_weight = 0.5;
     c.planner.align_bonus = 2.0;
     c.planner.stop_radius_m = 0.009;
   }
+  if (planner == "entropy_bent") c.planner.via_candidates = 6;
   c.fuse_on_move = true;
   c.current_sigma_a = 0.002;
   c.on_move_current_sigma_a = 0.004;
@@ -51,7 +52,7 @@ SessionConfig ours(const std::string& planner) {
 
 // Drives one move in a noiseless analytic world: on-move samples every 3 mm, then a settled
 // reading at the target.
-void travel(AlignmentSession& s, const Pose2& from, const Pose2& to, const Pose2& rx) {
+void sweep(AlignmentSession& s, const Pose2& from, const Pose2& to, const Pose2& rx) {
   const double len = distance_m(from, to);
   for (double d = 0.003; d < len; d += 0.003) {
     const Pose2 p{from.x_m + (to.x_m - from.x_m) * d / len, from.y_m + (to.y_m - from.y_m) * d / len};
@@ -59,6 +60,10 @@ void travel(AlignmentSession& s, const Pose2& from, const Pose2& to, const Pose2
     v.input_current_a = truth_current(p, rx);
     s.add_reading(p, v, ReadingMode::kOnMove);
   }
+}
+
+void travel(AlignmentSession& s, const Pose2& from, const Pose2& to, const Pose2& rx) {
+  sweep(s, from, to, rx);
   SignalValues v;
   v.input_current_a = truth_current(to, rx);
   s.add_reading(to, v, ReadingMode::kSettled);
@@ -119,6 +124,10 @@ TEST_P(InfoPlanners, ReachAndDeclareAlignment) {
       break;
     }
     last_reason = d.reason;
+    if (d.has_via) {  // a bent move: samples on both legs, no reading at the via point
+      sweep(s, pose, d.via, rx);
+      pose = d.via;
+    }
     travel(s, pose, d.target, rx);
     pose = d.target;
   }
@@ -155,7 +164,49 @@ TEST_P(InfoPlanners, RefinesToConcentratedMode) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Both, InfoPlanners, ::testing::Values("entropy", "expected_moves", "entropy_bonus",
-                                                              "entropy_ours"));
+                                                              "entropy_ours", "entropy_bent"));
+
+// A straight sweep reads alike for the receiver and its mirror image across the sweep line; a
+// bent move's second leg tells them apart. From the same coupled starts, the first move of the
+// bent planner leaves the belief on the receiver, the straight planner's often split.
+TEST(Planner, BentFirstMoveBreaksTheMirrorAmbiguity) {
+  auto model = std::make_shared<AnalyticModel>();
+  auto mass_on_receiver_after_first_move = [&](const std::string& planner, const Pose2& start, const Pose2& rx,
+                                               bool& bent) {
+    AlignmentSession s(model);
+    s.start(ours(planner), 17);
+    SignalValues v;
+    v.input_current_a = truth_current(start, rx);
+    s.add_reading(start, v, ReadingMode::kSettled);
+    const PlanDecision d = s.next_pose();
+    EXPECT_EQ(d.kind, PlanDecision::Kind::kMove);
+    bent = d.has_via;
+    Pose2 pose = start;
+    if (d.has_via) {
+      sweep(s, pose, d.via, rx);
+      pose = d.via;
+    }
+    travel(s, pose, d.target, rx);
+    return s.filter().mass_within(rx, 0.02);
+  };
+  double straight_sum = 0, bent_sum = 0;
+  int bent_moves = 0;
+  const Pose2 starts[] = {{0.30, 0.42}, {0.52, 0.28}, {0.45, 0.55}, {0.28, 0.30}, {0.55, 0.50}, {0.33, 0.52}};
+  const Pose2 rx{0.42, 0.40};
+  for (const Pose2& st : starts) {
+    bool b = false;
+    const double m_straight = mass_on_receiver_after_first_move("entropy_ours", st, rx, b);
+    EXPECT_FALSE(b) << "the straight planner planned a bent move";
+    const double m_bent = mass_on_receiver_after_first_move("entropy_bent", st, rx, b);
+    bent_moves += b;
+    std::printf("start (%.2f, %.2f): mass within 2 cm of the receiver after move 1: straight %.2f, bent %.2f%s\n",
+                st.x_m, st.y_m, m_straight, m_bent, b ? "" : " (planned straight)");
+    straight_sum += m_straight;
+    bent_sum += m_bent;
+  }
+  EXPECT_GE(bent_moves, 4);
+  EXPECT_GT(bent_sum / 6, straight_sum / 6 + 0.15);
+}
 
 TEST(Planner, RejectsUnknownKind) {
   PlannerConfig c;

@@ -19,5 +19,8 @@ sys_check "progress was shown" grep -q "ALIGNING .*spread" "$SYS_TMP/missionctl.
 if [ -n "${SYS_EXPECT_ON_MOVE:-}" ]; then
   n=$(grep -o 'readings (+[0-9]* on the move)' "$SYS_TMP/launch.log" | tail -n1 | grep -o '+[0-9]*' | tr -d +)
   sys_check "transmitter samples were fused on the move (${n:-none})" num_ge "${n:-0}" 1
+  # The first move is planned from the first reading alone (the same for a seed): here it bends.
+  sys_check "a bent move went through the actuator ($(grep -c 'through (' "$SYS_TMP/launch.log") moves)" \
+    grep -q "move 1: to .* through (" "$SYS_TMP/launch.log"
 fi
 sys_finish

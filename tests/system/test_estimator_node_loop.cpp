@@ -23,13 +23,15 @@ class BumpModel : public model::SignalModel {
 };
 
 struct FakeOutbox : Outbox {
-  struct Cmd { std::uint64_t id; GantryCommandKind kind; Pose2 target; };
+  struct Cmd { std::uint64_t id; GantryCommandKind kind; Pose2 target; std::vector<Pose2> via; };
   struct Req { std::uint64_t id; Pose2 pose; std::uint64_t gantry_id; };
   std::vector<Cmd> commands;
   std::vector<Req> requests;
   std::vector<EstimateReport> estimates;
   int clouds{0};
-  void gantry_command(std::uint64_t id, GantryCommandKind k, const Pose2& t, double) override { commands.push_back({id, k, t}); }
+  void gantry_command(std::uint64_t id, GantryCommandKind k, const Pose2& t, const std::vector<Pose2>& via, double) override {
+    commands.push_back({id, k, t, via});
+  }
   void measurement_request(std::uint64_t id, bool, const std::string&, const Pose2& p, double, std::uint64_t g) override {
     requests.push_back({id, p, g});
   }

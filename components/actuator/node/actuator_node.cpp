@@ -26,6 +26,7 @@ Command from_msg(const ipt::msg::GantryCommand& m) {
   c.x_m = m.target().x_m();
   c.y_m = m.target().y_m();
   c.speed_m_s = m.speed_m_s();
+  for (const ipt::msg::PlanarPose& v : m.via()) c.via.push_back({v.x_m(), v.y_m()});
   return c;
 }
 

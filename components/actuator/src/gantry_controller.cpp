@@ -40,11 +40,25 @@ bool GantryController::handle(const Command& cmd, double now_s) {
   switch (cmd.kind) {
     case CommandKind::kMoveTo: {
       const double speed = cmd.speed_m_s > 0 ? cmd.speed_m_s : p_.default_speed_m_s;
-      if (!(std::isfinite(cmd.x_m) && std::isfinite(cmd.y_m)) || cmd.x_m < 0 || cmd.y_m < 0 ||
-          cmd.x_m > p_.workspace_x_m || cmd.y_m > p_.workspace_y_m) {
+      auto inside = [&](double x, double y) {
+        return std::isfinite(x) && std::isfinite(y) && x >= 0 && y >= 0 && x <= p_.workspace_x_m &&
+               y <= p_.workspace_y_m;
+      };
+      if (!inside(cmd.x_m, cmd.y_m)) {
         refuse(cmd, fmt::format("target ({:.4f}, {:.4f}) m outside workspace [0, {}] x [0, {}] m", cmd.x_m,
                                 cmd.y_m, p_.workspace_x_m, p_.workspace_y_m));
         return true;
+      }
+      if (cmd.via.size() > kMaxVia) {
+        refuse(cmd, fmt::format("{} via points, at most {}", cmd.via.size(), kMaxVia));
+        return true;
+      }
+      for (std::size_t k = 0; k < cmd.via.size(); ++k) {
+        if (!inside(cmd.via[k].x_m, cmd.via[k].y_m)) {
+          refuse(cmd, fmt::format("via point {} ({:.4f}, {:.4f}) m outside workspace [0, {}] x [0, {}] m", k + 1,
+                                  cmd.via[k].x_m, cmd.via[k].y_m, p_.workspace_x_m, p_.workspace_y_m));
+          return true;
+        }
       }
       if (!(speed <= p_.max_speed_m_s)) {
         refuse(cmd, fmt::format("speed {} m/s above max_speed_m_s {}", speed, p_.max_speed_m_s));
@@ -58,8 +72,12 @@ bool GantryController::handle(const Command& cmd, double now_s) {
         refuse(cmd, fmt::format("busy with command {}", active_cmd_.id));
         return true;
       }
-      const DriverReply r = driver_.move_to(cmd.x_m, cmd.y_m, speed, now_s);
+      legs_ = cmd.via;
+      legs_.push_back({cmd.x_m, cmd.y_m});
+      leg_speed_m_s_ = speed;
+      const DriverReply r = driver_.move_to(legs_.front().x_m, legs_.front().y_m, speed, now_s);
       if (!r.accepted) {
+        legs_.clear();
         refuse(cmd, r.text);
         return true;
       }
@@ -75,6 +93,7 @@ bool GantryController::handle(const Command& cmd, double now_s) {
         refuse(cmd, r.text);
         return true;
       }
+      legs_.clear();
       break;
     }
     case CommandKind::kStop: {
@@ -84,12 +103,14 @@ bool GantryController::handle(const Command& cmd, double now_s) {
         return true;
       }
       driver_.stop(now_s);
+      legs_.clear();
       stopping_ = true;
       stop_id_ = cmd.id;
       update(now_s);
       return true;
     }
     case CommandKind::kReset: {
+      legs_.clear();
       active_ = false;
       dwelling_ = false;
       stopping_ = false;
@@ -188,6 +209,32 @@ bool GantryController::update(double now_s) {
       }
       break;
     case DriverPhase::kIdle:
+      if (active_ && !stopping_ && active_cmd_.kind == CommandKind::kMoveTo && legs_.size() > 1) {
+        // At a via point: on to the next leg at once (no dwell, no SETTLED), or fail here.
+        const Waypoint at = legs_.front();
+        const double err = std::hypot(d.x_m - at.x_m, d.y_m - at.y_m);
+        const std::size_t k = active_cmd_.via.size() - (legs_.size() - 1) + 1;  // 1-based via index
+        std::string why;
+        if (err > p_.position_tolerance_m) {
+          why = fmt::format("stopped at ({:.4f}, {:.4f}) m, {:.4f} m short of via point {}", d.x_m, d.y_m, err, k);
+        } else {
+          legs_.erase(legs_.begin());
+          const DriverReply r = driver_.move_to(legs_.front().x_m, legs_.front().y_m, leg_speed_m_s_, now_s);
+          if (r.accepted) {
+            status_.phase = Phase::kMoving;
+            break;
+          }
+          why = fmt::format("leg after via point {} refused: {}", k, r.text);
+        }
+        legs_.clear();
+        active_ = false;
+        dwelling_ = false;
+        status_.phase = Phase::kSettled;
+        status_.command_id = active_cmd_.id;
+        status_.result = Result::kFailed;
+        status_.fault_text = why;
+        break;
+      }
       if (active_) {
         if (!dwelling_) {
           dwelling_ = true;

@@ -47,6 +47,10 @@ void validate(const PlannerConfig& c) {
   if (!(c.remaining_path_weight >= 0.0)) {
     reject("remaining_path_weight", c.remaining_path_weight, ">= 0");
   }
+  if (c.via_candidates < 0 || c.via_candidates > 64) reject("via_candidates", c.via_candidates, "0..64");
+  for (double o : c.via_offsets) {
+    if (!(o > 0.0 && o <= 2.0)) reject("via_offsets", o, "each in (0, 2]");
+  }
   if (!(c.info_temper > 0.0 && c.info_temper <= 1.0)) {
     reject("info_temper", c.info_temper, "in (0, 1]");
   }
@@ -144,11 +148,13 @@ class InfoPlanner final : public Planner {
     bandwidth_m_ = kde_bandwidth(hs, est);
     prior_xy_m_ = 2.0 * est.spread_m / std::sqrt(static_cast<double>(hs.pos.size()));
     prior_h_m_ = est.spread_h_m;
+    std::vector<std::pair<double, Pose2>> scored;
     for (const Pose2& c : candidates) {
       // A move must move: a reading where the last one was taken adds nothing.
       if (distance_m(c, current) < config_.success_radius_m) continue;
       double moves = 0.0;
-      const double score = evaluate(f, hs, current, c, sensing, moves);
+      const double score = evaluate(f, hs, current, nullptr, c, sensing, moves);
+      scored.push_back({score, c});
       if (score < best_score) {
         best_score = score;
         best = c;
@@ -158,6 +164,37 @@ class InfoPlanner final : public Planner {
     d.target = best;
     d.reason = "explore";
     d.expected_moves = best_moves;
+    // Bent moves pay only with readings along the legs (a settled reading at the target alone
+    // cannot tell a leg's mirror images apart).
+    if (entropy_ && config_.via_candidates > 0 && sensing.current_on_move && !scored.empty()) {
+      const std::size_t n = std::min(scored.size(), static_cast<std::size_t>(config_.via_candidates));
+      std::partial_sort(scored.begin(), scored.begin() + static_cast<std::ptrdiff_t>(n), scored.end(),
+                        [](const auto& a, const auto& b) { return a.first < b.first; });
+      const Workspace& ws = f.config().workspace;
+      for (std::size_t k = 0; k < n; ++k) {
+        const Pose2 t = scored[k].second;
+        const double len = distance_m(current, t);
+        const double nx = -(t.y_m - current.y_m) / len, ny = (t.x_m - current.x_m) / len;
+        const Pose2 mid{0.5 * (current.x_m + t.x_m), 0.5 * (current.y_m + t.y_m)};
+        for (double o : config_.via_offsets) {
+          for (double side : {-1.0, 1.0}) {
+            const Pose2 v = ws.clamp({mid.x_m + side * o * len * nx, mid.y_m + side * o * len * ny});
+            if (distance_m(v, current) < config_.success_radius_m || distance_m(v, t) < config_.success_radius_m) {
+              continue;
+            }
+            double moves = 0.0;
+            const double score = evaluate(f, hs, current, &v, t, sensing, moves);
+            if (score < best_score) {
+              best_score = score;
+              d.target = t;
+              d.has_via = true;
+              d.via = v;
+              d.reason = "explore_bent";
+            }
+          }
+        }
+      }
+    }
     return d;
   }
   const char* name() const override { return entropy_ ? "entropy" : "expected_moves"; }
@@ -268,7 +305,7 @@ class InfoPlanner final : public Planner {
   // Share of the belief that the mirror image of hypothesis `pos` across the line from -> to
   // keeps after the move (0 when `pos` is on the line or its image outside the workspace).
   double mirror_share(const ParticleFilter& f, const Hypotheses& hs, const Pose2& from,
-                      const Pose2& to, double length, const Pose2& pos) const {
+                      const Pose2& to, double length, const Pose2& pos, Pose2* image_out = nullptr) const {
     if (!(length > 0.0)) return 0.0;
     const double ux = (to.x_m - from.x_m) / length, uy = (to.y_m - from.y_m) / length;
     const double rx = pos.x_m - from.x_m, ry = pos.y_m - from.y_m;
@@ -277,27 +314,54 @@ class InfoPlanner final : public Planner {
     if (2.0 * std::abs(off) <= config_.success_radius_m) return 0.0;
     const Pose2 mirror{from.x_m + along * ux + off * uy, from.y_m + along * uy - off * ux};
     if (!f.config().workspace.contains(mirror.x_m, mirror.y_m)) return 0.0;
+    if (image_out) *image_out = mirror;
     const double dj = density(hs, pos);
     const double dm = density(hs, mirror);
     return dj + dm > 0.0 ? dm / (dj + dm) : 0.0;
   }
 
+  // Squared gap, in sigmas, between the readings the planned points would give if the receiver
+  // were at `pos` and at `image` (both at particle `index`'s h).
+  double predicted_gap(const ParticleFilter& f, std::size_t index, const Pose2& pos, const Pose2& image) const {
+    const double h = f.h(index);
+    double gap = 0.0;
+    for (const Point& pt : points_) {
+      const SignalTable& tab = f.tables().of(pt.kind);
+      const DistalIndex di = tab.locate(h);
+      auto at = [&](const Pose2& q) {
+        const double dx = q.x_m - pt.pose.x_m, dy = q.y_m - pt.pose.y_m;
+        return static_cast<double>(tab.lookup(static_cast<float>(dx * dx + dy * dy), di));
+      };
+      const double d = (at(pos) - at(image)) * pt.scale;
+      gap += d * d;
+    }
+    return gap;
+  }
+
   // Lower is better. `moves_out` gets the expected number of moves (expected_moves kind).
-  double evaluate(const ParticleFilter& f, const Hypotheses& hs, const Pose2& from,
+  // `via`: a bent move from -> via -> to (nullptr: straight).
+  double evaluate(const ParticleFilter& f, const Hypotheses& hs, const Pose2& from, const Pose2* via,
                   const Pose2& to, const SensingPlan& s, double& moves_out) {
     const std::size_t m = hs.pos.size();
-    const double length = distance_m(from, to);
+    const Pose2 leg_start[2] = {from, via ? *via : from};
+    const Pose2 leg_end[2] = {via ? *via : to, to};
+    const int legs = via ? 2 : 1;
+    double length = 0.0;
+    for (int l = 0; l < legs; ++l) length += distance_m(leg_start[l], leg_end[l]);
     // Features: predicted reading / sigma, with each path point standing for the on-move
     // samples it represents.
     points_.clear();
-    if (s.current_on_move && length > 0.0) {
-      const int steps = std::max(1, static_cast<int>(length / config_.path_point_spacing_m));
-      const double spacing = length / steps;
+    for (int l = 0; l < legs && s.current_on_move; ++l) {
+      const Pose2 a = leg_start[l], b = leg_end[l];
+      const double leg = distance_m(a, b);
+      if (!(leg > 0.0)) continue;
+      const int steps = std::max(1, static_cast<int>(leg / config_.path_point_spacing_m));
+      const double spacing = leg / steps;
       const double per_point = spacing / s.on_move_spacing_m;
       const double wgt = std::sqrt(per_point) / s.on_move_current_sigma_a;
       for (int k = 1; k <= steps; ++k) {
         const double t = static_cast<double>(k) / steps;
-        points_.push_back({{from.x_m + t * (to.x_m - from.x_m), from.y_m + t * (to.y_m - from.y_m)},
+        points_.push_back({{a.x_m + t * (b.x_m - a.x_m), a.y_m + t * (b.y_m - a.y_m)},
                            SignalKind::kInputCurrent, wgt});
       }
     }
@@ -350,8 +414,22 @@ class InfoPlanner final : public Planner {
           if (q > 0.0) h -= q * std::log(q);
         }
         double image_share = 0.0;
-        if (config_.mirror_aware) {
+        if (config_.mirror_aware && !via) {
           image_share = mirror_share(f, hs, from, to, length, hs.pos[j]);
+        } else if (config_.mirror_aware) {
+          // Each leg has its mirror image of j; the other leg's readings tell it apart, as far as
+          // the predicted readings differ.
+          for (int l = 0; l < legs; ++l) {
+            const double leg = distance_m(leg_start[l], leg_end[l]);
+            Pose2 image;
+            const double share = mirror_share(f, hs, leg_start[l], leg_end[l], leg, hs.pos[j], &image);
+            if (share <= 0.0) continue;
+            const double confusable = std::exp(-half_t * predicted_gap(f, hs.index[j], hs.pos[j], image));
+            const double sh = share * confusable / (share * confusable + (1.0 - share));
+            image_share = std::max(image_share, sh);
+          }
+        }
+        if (config_.mirror_aware) {
           if (image_share > 0.0 && image_share < 1.0) {
             h += -image_share * std::log(image_share) -
                  (1.0 - image_share) * std::log(1.0 - image_share);

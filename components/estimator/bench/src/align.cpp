@@ -80,7 +80,7 @@ const std::vector<std::string>& known_variants() {
   static const std::vector<std::string> names = {
       "sis2d_i", "sis2d_v", "sis2d_c", "sir2d_i", "sir2d_v", "sir2d_i_kernel", "sir2d_v_kernel",
       "sis3d_i", "sis3d_v",
-      "ours", "ours_i", "ours_v", "ours_c", "ours_i_mls", "ours_i_settled", "ours_i_expected"};
+      "ours", "ours_i", "ours_v", "ours_c", "ours_i_mls", "ours_i_settled", "ours_i_expected", "ours_i_straight"};
   return names;
 }
 
@@ -172,7 +172,7 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
 
   static const std::map<std::string, int> ours = {
       {"ours", 0}, {"ours_i", 1}, {"ours_v", 2}, {"ours_c", 3},
-      {"ours_i_mls", 4}, {"ours_i_settled", 5}, {"ours_i_expected", 6}};
+      {"ours_i_mls", 4}, {"ours_i_settled", 5}, {"ours_i_expected", 6}, {"ours_i_straight", 7}};
   const auto it = ours.find(name);
   if (it == ours.end()) {
     std::string all;
@@ -211,6 +211,10 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
     c.planner.align_bonus = 2.0;
     c.planner.stop_radius_m = 0.009;
   }
+  // Bent moves (one command through a via point) break the mirror ambiguity of a straight sweep;
+  // they need readings along the legs, so the planner only plans them when the current is sampled
+  // on the move (not for ours_v). ours_i_straight is ours_i without them.
+  if (c.planner.kind == "entropy" && it->second != 7) c.planner.via_candidates = 6;
   return c;
 }
 
@@ -331,7 +335,9 @@ void write_trial_row(std::FILE* csv, const std::string& variant, int trial, cons
     }
     decisions += s.decision.reason;
     if (s.decision.kind == PlanDecision::Kind::kMove) {
-      std::snprintf(buf, sizeof buf, ":%.0f", 1000.0 * distance_m(s.pose, s.decision.target));
+      const double len = s.decision.has_via ? distance_m(s.pose, s.decision.via) + distance_m(s.decision.via, s.decision.target)
+                                            : distance_m(s.pose, s.decision.target);
+      std::snprintf(buf, sizeof buf, ":%.0f", 1000.0 * len);
       decisions += buf;
     }
     std::snprintf(buf, sizeof buf, "%.2f/%.1f/%.1f", s.estimate.mode_mass,
@@ -399,7 +405,7 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
     VariantStats st;
     st.name = label;
     std::vector<double> moves, errors, h_errors, coupled_moves, eff;
-    double readings = 0, ratio = 0, path_ratio = 0, time_s = 0;
+    double readings = 0, ratio = 0, path_ratio = 0, time_s = 0, bent = 0;
     const auto t0 = std::chrono::steady_clock::now();
     auto last = t0;
     for (int k = 0; k < opt.trials; ++k) {
@@ -417,6 +423,7 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
       h_errors.push_back(r.h_error_m);
       eff.push_back(r.efficiency);
       readings += r.readings;
+      bent += r.bent_moves;
       ratio += r.efficiency_ratio;
       // Against at least 1 cm: a start right above the receiver would divide by ~0.
       path_ratio += r.path_m / std::max(r.straight_m, 0.01);
@@ -451,6 +458,7 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
     st.efficiency_std = eff.size() > 1 ? std::sqrt(var / (eff.size() - 1)) : 0;
     st.efficiency_ratio_mean = ratio / n;
     st.path_ratio_mean = path_ratio / n;
+    st.bent_moves_mean = bent / n;
     st.time_s_mean = time_s / n;
     st.h_error_mean_m = mean(h_errors);
     st.h_error_median_m = percentile(h_errors, 0.5);
@@ -474,7 +482,7 @@ std::string format_table(const Scenario& sc, std::uint64_t seed, const std::vect
     << std::setw(10) << "err mean" << std::setw(9) << "err med" << std::setw(9) << "err p99"
     << std::setw(8) << "eta" << std::setw(8) << "sd eta" << std::setw(8) << "ratio"
     << std::setw(8) << "IC mv" << std::setw(8) << "sd IC" << std::setw(8) << "moves"
-    << std::setw(6) << "p95" << std::setw(8) << "reads" << std::setw(7) << "path"
+    << std::setw(6) << "p95" << std::setw(6) << "bent" << std::setw(8) << "reads" << std::setw(7) << "path"
     << std::setw(8) << "time s" << std::setw(8) << "h err" << std::setw(6) << "fail"
     << std::setw(9) << "ms/trial" << "\n";
   o << std::fixed;
@@ -489,14 +497,15 @@ std::string format_table(const Scenario& sc, std::uint64_t seed, const std::vect
       << s.efficiency_std * 100 << "%" << std::setprecision(4) << std::setw(8)
       << s.efficiency_ratio_mean << std::setprecision(2) << std::setw(8) << s.moves_mean_coupled
       << std::setw(8) << s.moves_std_coupled << std::setw(8) << s.moves_mean << std::setprecision(0)
-      << std::setw(6) << s.moves_p95 << std::setprecision(2) << std::setw(8) << s.readings_mean
+      << std::setw(6) << s.moves_p95 << std::setprecision(2) << std::setw(6) << s.bent_moves_mean
+      << std::setw(8) << s.readings_mean
       << std::setw(7) << s.path_ratio_mean << std::setprecision(1) << std::setw(8) << s.time_s_mean
       << std::setprecision(1) << std::setw(5) << s.h_error_mean_m * 1000 << "mm" << std::setw(5)
       << s.failures << std::setprecision(1) << std::setw(9) << s.wall_s_per_trial * 1000 << "\n";
   }
   o << "err: final lateral distance to the receiver; eta: achieved efficiency (ratio: over the peak "
        "at that h); IC mv: moves of initially coupled trials (the paper's 'Avg. Speed'); moves: "
-       "all trials; path: travelled / straight line; h err: |estimated - true| distal "
+       "all trials; bent: moves through a via point per trial; path: travelled / straight line; h err: |estimated - true| distal "
        "separation; fail: not aligned within 30 moves or > 3 cm off\n";
   return o.str();
 }
@@ -522,6 +531,7 @@ std::string format_json(const Scenario& sc, std::uint64_t seed, const std::vecto
     e["efficiency_mean"] = s.efficiency_mean;
     e["efficiency_ratio_mean"] = s.efficiency_ratio_mean;
     e["path_ratio_mean"] = s.path_ratio_mean;
+    e["bent_moves_mean"] = s.bent_moves_mean;
     e["time_s_mean"] = s.time_s_mean;
     e["failures"] = s.failures;
     j["variants"].push_back(e);

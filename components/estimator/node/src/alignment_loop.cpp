@@ -251,7 +251,14 @@ void AlignmentLoop::fuse_measurement(double now_s) {
     fail("no convergence within " + std::to_string(base_config_.max_moves) + " moves", now_s);
     return;
   }
-  command(GantryCommandKind::kMoveTo, d.target, now_s);
+  if (d.has_via) {
+    spdlog::info("alignment {} move {}: to ({:.4f}, {:.4f}) m through ({:.4f}, {:.4f}) m ({})", mission_id_,
+                 session_.moves(), d.target.x_m, d.target.y_m, d.via.x_m, d.via.y_m, d.reason);
+  } else {
+    spdlog::info("alignment {} move {}: to ({:.4f}, {:.4f}) m ({})", mission_id_, session_.moves(), d.target.x_m,
+                 d.target.y_m, d.reason);
+  }
+  command(GantryCommandKind::kMoveTo, d.target, now_s, d.has_via ? std::vector<Pose2>{d.via} : std::vector<Pose2>{});
   publish(now_s);
 }
 
@@ -292,10 +299,11 @@ std::string AlignmentLoop::inconsistent_alignment(const SignalValues& v) const {
   return where + why;
 }
 
-void AlignmentLoop::command(GantryCommandKind kind, const Pose2& target, double now_s) {
+void AlignmentLoop::command(GantryCommandKind kind, const Pose2& target, double now_s, std::vector<Pose2> via) {
   command_id_ = next_id_++;
   command_kind_ = kind;
   command_target_ = target;
+  command_via_ = std::move(via);
   command_tries_ = 0;
   command_acked_ = false;
   move_started_ns_ = 0;
@@ -310,7 +318,7 @@ void AlignmentLoop::send_command(double now_s) {
   if (command_tries_ > 1) {
     spdlog::warn("gantry command {} not acknowledged: retry {}/{}", command_id_, command_tries_, protocol_.command_tries);
   }
-  out_.gantry_command(command_id_, command_kind_, command_target_, protocol_.speed_m_s);
+  out_.gantry_command(command_id_, command_kind_, command_target_, command_via_, protocol_.speed_m_s);
 }
 
 void AlignmentLoop::on_transmitter_sample(double input_current_a, std::int64_t source_time_ns, double) {

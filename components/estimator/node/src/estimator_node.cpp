@@ -44,7 +44,8 @@ class DdsOutbox : public Outbox {
         estimate_(p, dds::topics::kAlignmentEstimate, dds::roles::kStateWriter),
         cloud_(p, dds::topics::kParticleCloud, dds::roles::kStreamWriter) {}
 
-  void gantry_command(std::uint64_t id, GantryCommandKind kind, const Pose2& target, double speed_m_s) override {
+  void gantry_command(std::uint64_t id, GantryCommandKind kind, const Pose2& target, const std::vector<Pose2>& via,
+                      double speed_m_s) override {
     msg::GantryCommand c;
     c.vehicle_id(vehicle_id_);
     c.command_id(id);
@@ -52,6 +53,12 @@ class DdsOutbox : public Outbox {
     c.target().x_m(target.x_m);
     c.target().y_m(target.y_m);
     c.speed_m_s(speed_m_s);
+    for (const Pose2& v : via) {
+      msg::PlanarPose q;
+      q.x_m(v.x_m);
+      q.y_m(v.y_m);
+      c.via().push_back(q);
+    }
     c.issuer("estimator");
     if (!gantry_.write(c)) spdlog::warn("GantryCommand {} refused by DDS", id);
   }

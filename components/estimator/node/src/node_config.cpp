@@ -48,6 +48,9 @@ config::Schema estimator_node_schema() {
              "entropy: count the mirror ambiguity a straight move leaves (a hypothesis and its image across the path read alike)");
   s.add_double("planner.remaining_path_weight", 0.5, 0.0, 10.0, "",
                "entropy: share of a candidate's expected remaining distance to the receiver charged as path (0 = this move only)");
+  s.add_int("planner.via_candidates", 6, 0, 64, "",
+            "entropy: also plan bent moves (one command through a via point) for this many best straight candidates; "
+            "they pay off with on-move samples (0 = straight moves only)");
   s.add_double("noise.current_sigma_a", 0.003, 1e-6, 1.0, "A", "Std of a settled (averaged) I_in reading");
   s.add_double("noise.voltage_sigma_v", 0.3, 1e-4, 50.0, "V", "Std of a settled V_Rout reading");
   s.add_double("noise.on_move_current_sigma_a", 0.005, 1e-6, 1.0, "A", "Std of one I_in stream sample");
@@ -111,6 +114,7 @@ SessionConfig session_config_from(const config::Config& cfg) {
   s.planner.stop_mass = cfg.get_double("planner.stop_mass");
   s.planner.mirror_aware = cfg.get_bool("planner.mirror_aware");
   s.planner.remaining_path_weight = cfg.get_double("planner.remaining_path_weight");
+  s.planner.via_candidates = static_cast<int>(cfg.get_int("planner.via_candidates"));
   s.signal = checked("signal", [&] { return parse_signal_use(cfg.get_string("signal")); });
   s.current_sigma_a = cfg.get_double("noise.current_sigma_a");
   s.voltage_sigma_v = cfg.get_double("noise.voltage_sigma_v");

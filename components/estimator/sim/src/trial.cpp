@@ -50,24 +50,38 @@ TrialResult run_trial(AlignmentSession& session, const SessionConfig& config, co
       r.gave_up = true;
       break;
     }
-    const double length = distance_m(pose, d.target);
-    const double travel_s = length / sim.speed_m_s;
-    if (config.fuse_on_move && length > 0.0) {
-      const double ux = (d.target.x_m - pose.x_m) / length, uy = (d.target.y_m - pose.y_m) / length;
-      for (double t = sample_dt; t < travel_s; t += sample_dt) {
-        const double s = sim.speed_m_s * t;
-        const Pose2 at{pose.x_m + ux * s, pose.y_m + uy * s};
-        const double stamp_s = std::max(0.0, s - sim.speed_m_s * sim.pose_latency_s);
-        const Pose2 stamped{pose.x_m + ux * stamp_s, pose.y_m + uy * stamp_s};
-        SignalValues v;
-        v.input_current_a =
-            clip0(world.truth(at).input_current_a + sim.current_noise_a * standard_normal(noise));
-        session.add_reading(stamped, v, ReadingMode::kOnMove);
+    // One command: straight to the target, or through its via point first.
+    Pose2 legs[2] = {d.has_via ? d.via : d.target, d.target};
+    const int leg_count = d.has_via ? 2 : 1;
+    r.bent_moves += d.has_via ? 1 : 0;
+    double since_sample_s = 0.0;  // time since the last on-move sample, carried across the bend
+    for (int l = 0; l < leg_count; ++l) {
+      const Pose2 from = pose, to = legs[l];
+      const double length = distance_m(from, to);
+      const double travel_s = length / sim.speed_m_s;
+      if (config.fuse_on_move && length > 0.0) {
+        const double ux = (to.x_m - from.x_m) / length, uy = (to.y_m - from.y_m) / length;
+        double last_t = -1.0;
+        for (double t = sample_dt - since_sample_s; t < travel_s; t += sample_dt) {
+          const double s = sim.speed_m_s * t;
+          const Pose2 at{from.x_m + ux * s, from.y_m + uy * s};
+          // The pose the sample is stamped with lags by the pose latency (along this leg only:
+          // a sample just after the bend is stamped at most at the bend).
+          const double stamp_s = std::max(0.0, s - sim.speed_m_s * sim.pose_latency_s);
+          const Pose2 stamped{from.x_m + ux * stamp_s, from.y_m + uy * stamp_s};
+          SignalValues v;
+          v.input_current_a =
+              clip0(world.truth(at).input_current_a + sim.current_noise_a * standard_normal(noise));
+          session.add_reading(stamped, v, ReadingMode::kOnMove);
+          last_t = t;
+        }
+        since_sample_s = last_t >= 0.0 ? travel_s - last_t : since_sample_s + travel_s;
       }
+      r.path_m += length;
+      r.time_s += travel_s;
+      pose = to;
     }
-    r.path_m += length;
-    r.time_s += travel_s + sim.dwell_s;
-    pose = d.target;
+    r.time_s += sim.dwell_s;
     session.add_reading(pose, settled_reading(world, pose, sim, noise), ReadingMode::kSettled);
   }
   r.moves = session.moves();

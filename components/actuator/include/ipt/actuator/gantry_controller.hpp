@@ -8,6 +8,10 @@
 //   kMoving   travelling, or stopped but still inside the settle dwell
 //   kHoming   homing cycle running
 //   kFault    alarm/stall/lost link; fault_text says why; only RESET (or HOME on sim) clears it
+// A MOVE_TO may carry via points (at most kMaxVia): the controller drives the legs one after the
+// other (each a straight driver move), stays MOVING at a via point (no dwell, no SETTLED) and
+// settles only at the target. Every via point must lie inside the workspace, or the whole command
+// is refused; a leg that ends short of its via point fails the command.
 // Results (mirror GantryCommandResult): a MOVE_TO is ACCEPTED, then COMPLETED once SETTLED within
 // position_tolerance_m of the target, FAILED if the hardware faulted or stopped elsewhere, CANCELLED
 // by STOP. A STOP answers COMPLETED (nothing to stop) or CANCELLED (it ended a move).
@@ -17,6 +21,7 @@
 #include <deque>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "ipt/actuator/gantry_driver.hpp"
 #include "ipt/common/gantry.hpp"
@@ -27,12 +32,20 @@ using Phase = gantry::Phase;
 using Result = gantry::CommandResult;
 using CommandKind = gantry::CommandKind;
 
+struct Waypoint {
+  double x_m{0.0};
+  double y_m{0.0};
+};
+
+inline constexpr std::size_t kMaxVia = 4;  // idl/gantry.idl: sequence<PlanarPose, 4> via
+
 struct Command {
   std::uint64_t id{0};
   CommandKind kind{CommandKind::kMoveTo};
   double x_m{0.0};
   double y_m{0.0};
   double speed_m_s{0.0};  // 0 = default
+  std::vector<Waypoint> via;  // MOVE_TO: legs through these before (x_m, y_m)
 };
 
 struct ControllerParams {
@@ -95,6 +108,8 @@ class GantryController {
   bool stopping_{false};
   std::uint64_t stop_id_{0};
   std::uint64_t rejections_at_start_{0};
+  std::vector<Waypoint> legs_;   // the active MOVE_TO's points still to reach, target last
+  double leg_speed_m_s_{0.0};
   bool dwelling_{false};
   double dwell_end_s_{0.0};
   bool resetting_{false};

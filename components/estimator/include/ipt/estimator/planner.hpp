@@ -25,6 +25,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ipt/estimator/particle_filter.hpp"
 #include "ipt/estimator/random.hpp"
@@ -63,6 +64,13 @@ struct PlannerConfig {
   // candidate also pays remaining_path_weight x path cost x its expected distance to the
   // hypotheses (entropy planner only). 0 prices only this move's own length.
   double remaining_path_weight{0.0};
+  // entropy: also score bent moves, one command through a via point, for the best `via_candidates`
+  // straight candidates (via at the middle of the straight move, offset sideways by
+  // via_offsets x its length, both sides). Readings on two legs that are not on one line break
+  // the mirror ambiguity a straight move leaves. Only when the current is sampled on the move
+  // (SensingPlan::current_on_move). 0 = straight moves only.
+  int via_candidates{0};
+  std::vector<double> via_offsets{0.25, 0.5};
 };
 
 void validate(const PlannerConfig& config);
@@ -85,6 +93,9 @@ struct PlanDecision {
   };
   Kind kind{Kind::kMove};
   Pose2 target;
+  // A bent move: travel to `via` first, then on to `target`, in one command (no reading at via).
+  bool has_via{false};
+  Pose2 via;
   const char* reason{""};  // "mls", "explore", "refine", "converged"
   double expected_moves{0.0};
 };

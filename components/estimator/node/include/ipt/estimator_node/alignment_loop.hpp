@@ -132,8 +132,9 @@ struct CloudReport {
 class Outbox {
  public:
   virtual ~Outbox() = default;
+  // `via`: a bent MOVE_TO's points before target (empty: straight).
   virtual void gantry_command(std::uint64_t command_id, GantryCommandKind kind, const Pose2& target,
-                              double speed_m_s) = 0;
+                              const std::vector<Pose2>& via, double speed_m_s) = 0;
   virtual void measurement_request(std::uint64_t request_id, bool voltage, const std::string& node_id,
                                    const Pose2& pose, double window_s,
                                    std::uint64_t gantry_command_id) = 0;
@@ -183,7 +184,7 @@ class AlignmentLoop {
   // Empty when the final reading agrees with a declared alignment, else why not.
   std::string inconsistent_alignment(const SignalValues& v) const;
   void send_command(double now_s);
-  void command(GantryCommandKind kind, const Pose2& target, double now_s);
+  void command(GantryCommandKind kind, const Pose2& target, double now_s, std::vector<Pose2> via = {});
   void publish(double now_s);
   void publish_cloud();
   void fuse_on_move_samples();
@@ -217,6 +218,7 @@ class AlignmentLoop {
   std::uint64_t command_id_{0};
   GantryCommandKind command_kind_{GantryCommandKind::kMoveTo};
   Pose2 command_target_;
+  std::vector<Pose2> command_via_;
   int command_tries_{0};
   bool command_acked_{false};
   double command_deadline_s_{0.0};

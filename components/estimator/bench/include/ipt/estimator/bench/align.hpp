@@ -14,8 +14,9 @@
 //   ours: ESS-triggered systematic resampling with Metropolis rejuvenation, marginalised gain,
 //     continuous h, low-discrepancy prior, the entropy planner, current sampled on the move:
 //     ours (the scenario's signal), ours_i, ours_v, ours_c
+//     (ours_i, ours_c and ours on current also plan bent moves through a via point)
 //   ablations: ours_i_mls (our filter, the paper's planner), ours_i_settled (no on-move samples),
-//     ours_i_expected (the expected_moves planner)
+//     ours_i_expected (the expected_moves planner), ours_i_straight (straight moves only)
 // Trial k of a run with seed S draws its geometry from derive_seed(S, k), so every variant sees
 // the same receivers and starts, and a result does not depend on the variant list.
 #pragma once
@@ -79,6 +80,7 @@ struct VariantStats {
   double efficiency_std{0.0};
   double efficiency_ratio_mean{0.0};
   double path_ratio_mean{0.0};
+  double bent_moves_mean{0.0};  // moves through a via point per trial
   double time_s_mean{0.0};
   double h_error_mean_m{0.0};
   double h_error_median_m{0.0};

@@ -55,6 +55,7 @@ struct TrialResult {
   bool gave_up{false};           // hit max_moves
   bool initially_coupled{false}; // start within 0.30 m of the receiver
   int moves{0};
+  int bent_moves{0};             // moves through a via point (one command, two legs)
   int readings{0};
   int on_move_samples{0};
   double error_m{0.0};           // lateral distance final pose - receiver
