@@ -71,6 +71,8 @@ sim:
     charge_power_w: 8
     # Energy delivered per mission [J] range [0.1, 1e+07] J
     target_energy_j: 80
+    # Target energy must be reached within this (a wrong estimate charges at near-zero coupling) [s] range [0.1, 864000] s
+    charge_timeout_s: 60
     # Chance that a mission hits an injected fault (silent sensor, refused move, GRBL alarm) range [0, 1]
     failure_probability: 0.05
     # MissionStatus heartbeat [s] range [0.05, 60] s

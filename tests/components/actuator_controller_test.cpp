@@ -113,6 +113,34 @@ TEST(ActuatorController, StopDuringTheFirstLegCancelsTheRest) {
   EXPECT_NEAR(r.ctl.status().y_m, y, 1e-12);
 }
 
+// A fault on the first leg ends the bent move; after RESET and HOME, a new straight move goes
+// to its own target, not on to the old one's remaining leg.
+TEST(ActuatorController, FaultOnTheFirstLegLeavesNoLegBehind) {
+  SimGantryParams sp = fast();
+  sp.stall_at_move = 1;
+  SimRig r(sp);
+  Command c{r.next_id++, CommandKind::kMoveTo, 0.6, 0.4, 0, {{0.4, 0.7}}};
+  r.ctl.handle(c, r.t);
+  ASSERT_TRUE(r.run([](const GantryStatus& s) { return s.phase == Phase::kFault; }, 10.0));
+  EXPECT_EQ(r.ctl.status().command_id, c.id);
+  EXPECT_EQ(r.ctl.status().result, Result::kFailed);
+  r.cmd(CommandKind::kReset);
+  r.run([](const GantryStatus& s) { return s.phase != Phase::kFault; }, 2.0);
+  r.cmd(CommandKind::kHome);
+  ASSERT_TRUE(r.run([](const GantryStatus& s) { return s.phase == Phase::kSettled; }, 10.0));
+  const auto id = r.cmd(CommandKind::kMoveTo, 0.2, 0.1);
+  double max_y = 0;
+  ASSERT_TRUE(r.run(
+      [&](const GantryStatus& s) {
+        max_y = std::max(max_y, s.y_m);
+        return s.phase == Phase::kSettled && s.command_id == id;
+      },
+      10.0));
+  EXPECT_EQ(r.ctl.status().result, Result::kCompleted) << r.ctl.status().fault_text;
+  EXPECT_LT(max_y, 0.1 + 1e-9) << "went towards the old move's legs";
+  EXPECT_NEAR(r.ctl.status().x_m, 0.2, 1e-9);
+}
+
 TEST(ActuatorController, OutsideWorkspaceIsRefusedNeverClamped) {
   SimRig r(fast());
   for (auto [x, y] : {std::pair{0.9, 0.4}, {-0.01, 0.4}, {0.4, 0.81}}) {

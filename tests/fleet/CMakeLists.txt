@@ -13,7 +13,8 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME fleet_restart_no_loss
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.py
             --bin ${_bin} --profiles ${_profiles} --domain 101 --workdir ${CMAKE_CURRENT_BINARY_DIR}/restart)
-  set_tests_properties(fleet_restart_no_loss PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1 TIMEOUT 240 LABELS "system")
+  # Its own waits add up to 365 s at worst (typical run 90 s): they time out first, with the logs.
+  set_tests_properties(fleet_restart_no_loss PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1 TIMEOUT 420 LABELS "system")
   add_test(NAME fleet_browser_dashboard
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py
             --bin ${_bin} --profiles ${_profiles} --domain 102 --workdir ${CMAKE_CURRENT_BINARY_DIR}/browser)

@@ -34,7 +34,9 @@ def _print_log_tails(lines=25):
 def _stop_all(*_):
     for p in list(_procs):
         stop(p, timeout=5)
-    if _:
+    if _:  # SIGTERM (ctest's timeout): say what the processes saw, then fail
+        print("stopped by SIGTERM (ctest timeout?)")
+        _print_log_tails()
         sys.exit(1)
 
 

@@ -125,6 +125,50 @@ TEST_F(LoopTest, RefusedMoveFailsWithTheActuatorsReason) {
   EXPECT_NE(loop->fault_text().find("refused: target outside workspace"), std::string::npos) << loop->fault_text();
 }
 
+// With the node's planner (entropy, mirror-aware, via candidates, current fused on the move), a
+// first move from a coupled start bends: the command carries the via point, and a retry of the
+// unacknowledged command carries the same via point under the same id.
+TEST(LoopBent, BentMoveCarriesItsViaPointAndARetryRepeatsIt) {
+  SessionConfig sc;
+  sc.filter.particles = 1875;
+  sc.filter.distal_m = 0.2;
+  sc.filter.resampling = ResamplingPolicy::kEss;
+  sc.filter.move = MoveStep::kMetropolis;
+  sc.planner.kind = "entropy";
+  sc.planner.path_cost_per_m = 3.0;
+  sc.planner.mirror_aware = true;
+  sc.planner.remaining_path_weight = 0.5;
+  sc.planner.align_bonus = 2.0;
+  sc.planner.stop_radius_m = 0.009;
+  sc.planner.via_candidates = 6;
+  sc.fuse_on_move = true;
+  sc.current_sigma_a = 0.005;
+  ProtocolConfig proto;
+  proto.measurement_window_s = 0.5;
+  FakeOutbox out;
+  BumpModel model;
+  AlignmentLoop loop(std::make_shared<BumpModel>(), sc, proto, out, 1000);
+  loop.on_gantry_state(settled(0.3, 0.4), 0.0);
+  loop.on_start(StartRequest{42, "node-1", 0.0, 0.0, 7}, 0.0);
+  ASSERT_EQ(out.requests.size(), 1u);
+  AnswerObservation a;
+  a.request_id = out.requests[0].id;
+  a.value = model.expected(model::SignalKind::kInputCurrent, 0.12, 0.2);  // receiver 12 cm away
+  a.sample_count = 10;
+  loop.on_answer(a, 0.6);
+  ASSERT_EQ(out.commands.size(), 1u);
+  ASSERT_EQ(out.commands[0].via.size(), 1u) << "the first move did not bend";
+  const Pose2 via = out.commands[0].via[0];
+  EXPECT_GT(std::hypot(via.x_m - 0.3, via.y_m - 0.4), 0.01);
+  for (double t = 0.6; t < 2.0 && out.commands.size() < 2; t += 0.1) loop.on_tick(t);  // no GantryState
+  ASSERT_GE(out.commands.size(), 2u);
+  EXPECT_EQ(out.commands[1].id, out.commands[0].id);
+  ASSERT_EQ(out.commands[1].via.size(), 1u);
+  EXPECT_EQ(out.commands[1].via[0].x_m, via.x_m);
+  EXPECT_EQ(out.commands[1].via[0].y_m, via.y_m);
+  EXPECT_EQ(out.commands[1].target.x_m, out.commands[0].target.x_m);
+}
+
 TEST_F(LoopTest, UnacknowledgedMoveIsResentWithTheSameIdAndSilentActuatorFails) {
   loop->on_gantry_state(settled(0.4, 0.4), 0.0);
   start(0.0);

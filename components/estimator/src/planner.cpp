@@ -171,6 +171,14 @@ class InfoPlanner final : public Planner {
       std::partial_sort(scored.begin(), scored.begin() + static_cast<std::ptrdiff_t>(n), scored.end(),
                         [](const auto& a, const auto& b) { return a.first < b.first; });
       const Workspace& ws = f.config().workspace;
+      // Via points keep clear of the workspace edge (the actuator's soft limits, the homing
+      // switches), and a via point the edge pushed back onto the straight line is no bend.
+      constexpr double kViaMarginM = 0.01;
+      auto inset = [&](Pose2 p) {
+        p.x_m = std::clamp(p.x_m, kViaMarginM, ws.size_x_m - kViaMarginM);
+        p.y_m = std::clamp(p.y_m, kViaMarginM, ws.size_y_m - kViaMarginM);
+        return p;
+      };
       for (std::size_t k = 0; k < n; ++k) {
         const Pose2 t = scored[k].second;
         const double len = distance_m(current, t);
@@ -178,8 +186,10 @@ class InfoPlanner final : public Planner {
         const Pose2 mid{0.5 * (current.x_m + t.x_m), 0.5 * (current.y_m + t.y_m)};
         for (double o : config_.via_offsets) {
           for (double side : {-1.0, 1.0}) {
-            const Pose2 v = ws.clamp({mid.x_m + side * o * len * nx, mid.y_m + side * o * len * ny});
-            if (distance_m(v, current) < config_.success_radius_m || distance_m(v, t) < config_.success_radius_m) {
+            const Pose2 v = inset({mid.x_m + side * o * len * nx, mid.y_m + side * o * len * ny});
+            const double sideways = std::abs((v.x_m - mid.x_m) * nx + (v.y_m - mid.y_m) * ny);
+            if (sideways < 0.1 * len || distance_m(v, current) < config_.success_radius_m ||
+                distance_m(v, t) < config_.success_radius_m) {
               continue;
             }
             double moves = 0.0;
@@ -461,9 +471,11 @@ class InfoPlanner final : public Planner {
       double share = near_j / total;
       // Mirror: a straight path and its end reading cannot tell j from its mirror image across
       // the path line (same distance to every point of the line). The subsample rarely holds
-      // that image, so weigh it by the posterior density there.
-      if (length > 0.0) {
-        const double ux = (to.x_m - from.x_m) / length, uy = (to.y_m - from.y_m) / length;
+      // that image, so weigh it by the posterior density there. (This planner plans straight
+      // moves only: bent moves are the entropy planner's.)
+      const double straight = distance_m(from, to);
+      if (straight > 0.0 && via == nullptr) {
+        const double ux = (to.x_m - from.x_m) / straight, uy = (to.y_m - from.y_m) / straight;
         const double rx = hs.pos[j].x_m - from.x_m, ry = hs.pos[j].y_m - from.y_m;
         const double along = rx * ux + ry * uy;
         const double off = -rx * uy + ry * ux;  // signed distance from the line

@@ -1,5 +1,6 @@
 #include "ipt/fleet/sim_runner.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <fstream>
@@ -124,9 +125,10 @@ SimRunStats run_sim(const SimRunOptions& o, ipt::dds::Participant& participant, 
     }
     for (; reported < sim.finished().size(); ++reported) {
       const MissionTruth& m = sim.finished()[reported];
-      spdlog::info("t = {:.1f} s: {} mission {} at {}: {} (error {:.1f} mm), {} of {} finished", t, m.vehicle_id,
+      const int quota = o.params.missions_per_vehicle * o.params.vehicles;
+      spdlog::info("t = {:.1f} s: {} mission {} at {}: {} (error {:.1f} mm), {} finished{}", t, m.vehicle_id,
                    m.mission_id, m.node_id, phase_name(m.outcome), m.error_m * 1000, reported + 1,
-                   o.params.missions_per_vehicle * o.params.vehicles);
+                   quota > 0 ? fmt::format(" of {}", quota) : std::string());
     }
     if (sim.quota_done()) {
       if (quota_done_at_s < 0) {

@@ -33,6 +33,8 @@ config::Schema scenario_schema() {
                "Transmitter-current sample rate while the gantry travels");
   s.add_double("sensing.speed_m_s", 0.03, 0.001, 2.0, "m/s", "Gantry speed (paper: 3 cm/s)");
   s.add_double("sensing.dwell_s", 0.5, 0.0, 60.0, "s", "Settle and average time per settled reading");
+  s.add_double("sensing.via_stop_s", 0.5, 0.0, 10.0, "s",
+               "Time a bent move stands at its via point (stop, Idle seen, start again); samples continue there");
   s.add_double("sensing.pose_latency_s", 0.0, 0.0, 1.0, "s",
                "On-move samples are stamped with the pose this long before they were taken");
   s.advanced();
@@ -98,6 +100,7 @@ Scenario scenario_from_config(const config::Config& cfg, const std::string& fall
   sc.sim.speed_m_s = cfg.get_double("sensing.speed_m_s");
   sc.sim.dwell_s = cfg.get_double("sensing.dwell_s");
   sc.sim.pose_latency_s = cfg.get_double("sensing.pose_latency_s");
+  sc.sim.via_stop_s = cfg.get_double("sensing.via_stop_s");
   sc.sim.voltage_loss_probability = cfg.get_double("sensing.voltage_loss_probability");
   sc.model_gain_error = cfg.get_double("model.gain_error");
   sc.model_distal_error_m = cfg.get_double("model.distal_error_m");

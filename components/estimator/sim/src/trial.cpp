@@ -80,6 +80,21 @@ TrialResult run_trial(AlignmentSession& session, const SessionConfig& config, co
       r.path_m += length;
       r.time_s += travel_s;
       pose = to;
+      if (l + 1 < leg_count) {
+        // The stop at the via point: the gantry stands there, the stream goes on.
+        if (config.fuse_on_move) {
+          double last_t = -1.0;
+          for (double t = sample_dt - since_sample_s; t < sim.via_stop_s; t += sample_dt) {
+            SignalValues v;
+            v.input_current_a =
+                clip0(world.truth(pose).input_current_a + sim.current_noise_a * standard_normal(noise));
+            session.add_reading(pose, v, ReadingMode::kOnMove);
+            last_t = t;
+          }
+          since_sample_s = last_t >= 0.0 ? sim.via_stop_s - last_t : since_sample_s + sim.via_stop_s;
+        }
+        r.time_s += sim.via_stop_s;
+      }
     }
     r.time_s += sim.dwell_s;
     session.add_reading(pose, settled_reading(world, pose, sim, noise), ReadingMode::kSettled);

@@ -20,7 +20,9 @@
 // millimetres there):
 //   aligned         posterior mass within stop_radius_m of the gantry >= stop_mass;
 //   refine          not aligned, but the mass within stop_radius_m of the mode is: move there;
-//   explore         otherwise, pick the best candidate by the planner's score.
+//   explore         otherwise, pick the best candidate by the planner's score
+//                   ("explore_bent" when it is a bent move through a via point; "exploit" when
+//                   the mode holds exploit_mass).
 #pragma once
 
 #include <memory>
@@ -96,7 +98,7 @@ struct PlanDecision {
   // A bent move: travel to `via` first, then on to `target`, in one command (no reading at via).
   bool has_via{false};
   Pose2 via;
-  const char* reason{""};  // "mls", "explore", "refine", "converged"
+  const char* reason{""};  // "mls", "explore", "explore_bent", "exploit", "refine", "converged", "max_moves"
   double expected_moves{0.0};
 };
 

@@ -40,6 +40,9 @@ struct SimParams {
   double voltage_noise_v{0.5};
   int settled_samples{10};         // a settled reading averages this many samples
   double pose_latency_s{0.0};      // on-move pose stamp lags the sample by this much
+  // A bent move stops at its via point: each leg is a straight driver move (deceleration, the
+  // actuator seeing Idle, acceleration). Samples keep coming, at the via pose.
+  double via_stop_s{0.5};
   double voltage_loss_probability{0.0};  // settled V_Rout lost on the radio link
 };
 
