@@ -91,7 +91,7 @@ protocol:
   command_ack_timeout_s: 1
   # Tries of one gantry command before FAILED range [1, 20]
   command_tries: 3
-  # Acknowledged move until SETTLED (80 cm diagonal at 3 cm/s is 38 s) [s] range [1, 3600] s
+  # Acknowledged move until SETTLED (80 cm diagonal at 3 cm/s is 38 s; a bent move at most ~57 s) [s] range [1, 3600] s
   move_timeout_s: 90
   # No GantryState at all for this long -> FAILED (the actuator heartbeats at >= 1 Hz) [s] range [0.2, 600] s
   gantry_silent_s: 3

@@ -66,6 +66,18 @@ struct Rig {
     ctl->handle(c, ipt::time::monotonic_s());
     return c.id;
   }
+  // MOVE_TO (x, y) through one via point, at 3 cm/s.
+  Command bent_move_to(double x, double y, Waypoint via) {
+    Command c;
+    c.id = next_id++;
+    c.kind = CommandKind::kMoveTo;
+    c.x_m = x;
+    c.y_m = y;
+    c.speed_m_s = 0.03;
+    c.via = {via};
+    ctl->handle(c, ipt::time::monotonic_s());
+    return c;
+  }
   std::string describe() const {
     const GantryStatus& s = ctl->status();
     return "phase " + std::to_string(static_cast<int>(s.phase)) + " result " +
@@ -101,14 +113,7 @@ TEST(GrblDriver, BannerUnlockAndJogToSettled) {
 TEST(GrblDriver, BentMoveIsOneJogPerLeg) {
   Rig rig({"start_x_mm=400", "start_y_mm=400"});
   ASSERT_TRUE(rig.run_until(settled, 5.0)) << rig.describe();
-  Command c;
-  c.id = rig.next_id++;
-  c.kind = CommandKind::kMoveTo;
-  c.x_m = 0.5;
-  c.y_m = 0.4;
-  c.speed_m_s = 0.03;
-  c.via = {{0.45, 0.48}};
-  rig.ctl->handle(c, ipt::time::monotonic_s());
+  const Command c = rig.bent_move_to(0.5, 0.4, {0.45, 0.48});
   EXPECT_EQ(rig.ctl->status().result, Result::kAccepted) << rig.describe();
   double max_y = 0;
   bool settled_early = false;
@@ -131,14 +136,7 @@ TEST(GrblDriver, BentMoveIsOneJogPerLeg) {
 TEST(GrblDriver, RejectedSecondLegFailsTheBentMoveAtTheViaPoint) {
   Rig rig({"start_x_mm=400", "start_y_mm=400", "faults.error_on_jog=2", "faults.error_code=15"});
   ASSERT_TRUE(rig.run_until(settled, 5.0)) << rig.describe();
-  Command c;
-  c.id = rig.next_id++;
-  c.kind = CommandKind::kMoveTo;
-  c.x_m = 0.5;
-  c.y_m = 0.4;
-  c.speed_m_s = 0.03;
-  c.via = {{0.45, 0.48}};
-  rig.ctl->handle(c, ipt::time::monotonic_s());
+  const Command c = rig.bent_move_to(0.5, 0.4, {0.45, 0.48});
   ASSERT_TRUE(rig.run_until([&](const GantryStatus& s) { return s.command_id == c.id && s.result == Result::kFailed; }, 15.0))
       << rig.describe();
   EXPECT_NE(rig.ctl->status().fault_text.find("error:15"), std::string::npos) << rig.describe();
