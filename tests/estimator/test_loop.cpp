@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <vector>
 
 #include "ipt/estimator/bench/align.hpp"
@@ -156,6 +159,30 @@ TEST(Variants, KnownNamesBuildAndUnknownAreRejected) {
   }
   EXPECT_THROW(make_variant("sis4d_i", f.sc, f.info), std::invalid_argument);
   EXPECT_THROW(make_variant("ours_x", f.sc, f.info), std::invalid_argument);
+}
+
+// --trace-svg draws the traced trial: one path per variant, via points for the bent one.
+TEST(Variants, TraceSvgDrawsEveryVariantsPath) {
+  Fixture& f = nominal();
+  AlignOptions o;
+  o.trials = 2;
+  o.variants = {"ours_i", "ours_i_straight"};
+  o.trace_trial = 1;
+  o.trace_svg = ::testing::TempDir() + "trace_test.svg";
+  std::remove(o.trace_svg.c_str());
+  run_align(f.sc, o);
+  std::ifstream in(o.trace_svg);
+  ASSERT_TRUE(in.good()) << "no " << o.trace_svg;
+  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  std::size_t lines = 0;
+  for (std::size_t p = svg.find("<polyline"); p != std::string::npos; p = svg.find("<polyline", p + 1)) ++lines;
+  EXPECT_EQ(lines, 2u);
+  EXPECT_NE(svg.find("rotate(45"), std::string::npos) << "no via point drawn";
+  EXPECT_NE(svg.find("ours_i_straight"), std::string::npos);
+  o.trace_trial = -1;  // a picture of which trial?
+  EXPECT_THROW(run_align(f.sc, o), std::invalid_argument);
 }
 
 TEST(Variants, PlannerTravelPriceOverridesApplyToOursOnlyAndLabelIt) {

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   a->add_flag("--json", json, "Print JSON instead of the table");
   a->add_option("--trace", align.trace_trial, "Print the decisions of this trial to stderr");
   a->add_option("--per-trial", align.per_trial_csv, "Write one CSV row per trial to this file");
+  a->add_option("--trace-svg", align.trace_svg, "With --trace N: draw that trial's paths (every variant) as SVG");
   a->add_option("--path-cost-per-m", align.path_cost_per_m,
                 "Our variants: planner's travel price, nats per metre (default: the variant's)")
       ->check(CLI::Range(0.0, 100.0));

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <map>
 #include <memory>
@@ -316,9 +317,109 @@ void print_trace(const std::string& variant, int trial, const Geometry& geo,
                  s.estimate.mode_h_m, s.estimate.mode_mass, s.estimate.spread_m,
                  s.estimate.effective_sample_size, s.decision.reason, s.decision.target.x_m,
                  s.decision.target.y_m, s.decision.expected_moves);
+    if (s.decision.has_via) {
+      std::fprintf(stderr, "    through (%.4f, %.4f)\n", s.decision.via.x_m, s.decision.via.y_m);
+    }
   }
   std::fprintf(stderr, "  -> %s after %d moves, error %.4f m, path %.3f m\n",
                r.aligned ? "aligned" : "not aligned", r.moves, r.error_m, r.path_m);
+}
+
+struct TracedRun {
+  std::string label;
+  std::vector<sim::TraceStep> trace;
+  sim::TrialResult result;
+};
+
+// --trace-svg: one trial, every variant's path over the workspace, y up.
+void write_trace_svg(const std::string& path, const Scenario& sc, std::uint64_t seed, int trial,
+                     const Geometry& geo, const std::vector<TracedRun>& runs) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("--trace-svg: cannot write " + path);
+  const double margin = 40, size = 480;
+  const double sx = size / sc.workspace.size_x_m, sy = size / sc.workspace.size_y_m;
+  auto X = [&](double x) { return margin + x * sx; };
+  auto Y = [&](double y) { return margin + size - y * sy; };
+  static const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#17becf"};
+  char buf[512];
+  f << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << size + 2 * margin + 220 << "\" height=\""
+    << size + 2 * margin << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  f << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  std::snprintf(buf, sizeof buf,
+                "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"#444\"/>\n",
+                margin, margin, size, size);
+  f << buf;
+  for (double g = 0.1; g < sc.workspace.size_x_m - 1e-9; g += 0.1) {
+    std::snprintf(buf, sizeof buf, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#eee\"/>\n", X(g),
+                  Y(0), X(g), Y(sc.workspace.size_y_m));
+    f << buf;
+  }
+  for (double g = 0.1; g < sc.workspace.size_y_m - 1e-9; g += 0.1) {
+    std::snprintf(buf, sizeof buf, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#eee\"/>\n", X(0),
+                  Y(g), X(sc.workspace.size_x_m), Y(g));
+    f << buf;
+  }
+  // The receiver's coupling range (0.30 m) and the receiver itself.
+  std::snprintf(buf, sizeof buf,
+                "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"none\" stroke=\"#f4b6b6\" stroke-dasharray=\"4 3\"/>\n"
+                "<path d=\"M%.1f %.1f l10 10 m0 -10 l-10 10\" stroke=\"#c00\" stroke-width=\"2\"/>\n",
+                X(geo.receiver.x_m), Y(geo.receiver.y_m), sim::kCouplingRangeM * sx, X(geo.receiver.x_m) - 5,
+                Y(geo.receiver.y_m) - 5);
+  f << buf;
+  std::snprintf(buf, sizeof buf, "<rect x=\"%.1f\" y=\"%.1f\" width=\"8\" height=\"8\" fill=\"black\"/>\n",
+                X(geo.start.x_m) - 4, Y(geo.start.y_m) - 4);
+  f << buf;
+  double legend_y = margin + 10;
+  for (std::size_t v = 0; v < runs.size(); ++v) {
+    const char* c = colours[v % 6];
+    const TracedRun& run = runs[v];
+    std::string pts;
+    std::string marks;
+    Pose2 at = geo.start;
+    auto add = [&](const Pose2& p) {
+      std::snprintf(buf, sizeof buf, "%.1f,%.1f ", X(p.x_m), Y(p.y_m));
+      pts += buf;
+    };
+    add(at);
+    for (const sim::TraceStep& s : run.trace) {
+      if (s.decision.kind != PlanDecision::Kind::kMove) break;
+      if (s.decision.has_via) {
+        add(s.decision.via);
+        std::snprintf(buf, sizeof buf,
+                      "<rect x=\"%.1f\" y=\"%.1f\" width=\"7\" height=\"7\" fill=\"white\" stroke=\"%s\" "
+                      "transform=\"rotate(45 %.1f %.1f)\"/>\n",
+                      X(s.decision.via.x_m) - 3.5, Y(s.decision.via.y_m) - 3.5, c, X(s.decision.via.x_m),
+                      Y(s.decision.via.y_m));
+        marks += buf;
+      }
+      add(s.decision.target);
+      std::snprintf(buf, sizeof buf, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.5\" fill=\"%s\"/>\n",
+                    X(s.decision.target.x_m), Y(s.decision.target.y_m), c);
+      marks += buf;
+      at = s.decision.target;
+    }
+    f << "<polyline points=\"" << pts << "\" fill=\"none\" stroke=\"" << c
+      << "\" stroke-width=\"1.8\" stroke-opacity=\"0.85\"/>\n"
+      << marks;
+    std::snprintf(buf, sizeof buf,
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"3\"/>"
+                  "<text x=\"%.1f\" y=\"%.1f\">%s</text>"
+                  "<text x=\"%.1f\" y=\"%.1f\" fill=\"#555\">%d moves, path %.0f mm, %.1f mm off</text>\n",
+                  2 * margin + size - 20, legend_y, 2 * margin + size, legend_y, c, 2 * margin + size + 6,
+                  legend_y + 4, run.label.c_str(), 2 * margin + size - 20, legend_y + 20, run.result.moves,
+                  run.result.path_m * 1000, run.result.error_m * 1000);
+    f << buf;
+    legend_y += 44;
+  }
+  std::snprintf(buf, sizeof buf,
+                "<text x=\"%.1f\" y=\"%.1f\" fill=\"#555\">scenario %s, seed %llu, trial %d</text>\n"
+                "<text x=\"%.1f\" y=\"%.1f\" fill=\"#555\">black square: start; red cross: hidden "
+                "receiver (dashed: 30 cm)</text>\n"
+                "<text x=\"%.1f\" y=\"%.1f\" fill=\"#555\">dots: settled readings; diamonds: via "
+                "points; grid 10 cm</text>\n",
+                margin, 20.0, sc.name.c_str(), static_cast<unsigned long long>(seed), trial, margin,
+                size + margin + 22, margin, size + margin + 36);
+  f << buf << "</svg>\n";
 }
 
 // One CSV row of --per-trial: the trial's figures, its geometry, every decision with the length
@@ -383,6 +484,10 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
     std::fprintf(csv, "variant,trial,coupled,straight_m,moves,path_m,error_m,aligned,h_error_m,"
                       "start_x_m,start_y_m,receiver_x_m,receiver_y_m,decisions,modes\n");
   }
+  if (!opt.trace_svg.empty() && opt.trace_trial < 0) {
+    throw std::invalid_argument("--trace-svg needs --trace N (the trial to draw)");
+  }
+  std::vector<TracedRun> traced;
   for (const std::string& name : opt.variants) {
     SessionConfig config = make_variant(name, sc, info);
     std::string label = name;
@@ -414,6 +519,7 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
       const sim::TrialResult r =
           runner.run(config, session, opt.seed, k, tracing || csv ? &trace : nullptr);
       if (tracing) print_trace(name, k, draw_geometry(sc, opt.seed, k), trace, r);
+      if (tracing && !opt.trace_svg.empty()) traced.push_back({label, trace, r});
       if (csv) write_trial_row(csv, name, k, draw_geometry(sc, opt.seed, k), trace, r);
       ++st.trials;
       (r.initially_coupled ? st.initially_coupled : st.initially_uncoupled) += 1;
@@ -464,6 +570,9 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
     st.h_error_median_m = percentile(h_errors, 0.5);
     st.wall_s_per_trial = wall / n;
     out.push_back(st);
+  }
+  if (!opt.trace_svg.empty() && opt.trace_trial < opt.trials) {
+    write_trace_svg(opt.trace_svg, sc, opt.seed, opt.trace_trial, draw_geometry(sc, opt.seed, opt.trace_trial), traced);
   }
   return out;
 }

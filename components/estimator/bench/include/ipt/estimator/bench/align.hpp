@@ -95,6 +95,9 @@ struct AlignOptions {
   // Called now and then with (variant, trials done, trials total); may be empty.
   std::function<void(const std::string&, int, int)> progress;
   int trace_trial{-1};  // >= 0: print this trial's decisions of every variant to stderr
+  // Not empty (with trace_trial): an SVG picture of that trial, every variant's path on the
+  // workspace (settled readings, via points, the hidden receiver).
+  std::string trace_svg;
   // Not empty: one CSV row per trial and variant (start distance, moves, path, decisions) for
   // finding where moves and path go.
   std::string per_trial_csv;
