@@ -41,6 +41,18 @@ kill -TERM $lp; wait $lp; rc=$?
 pid2=$(cat "$SYS_TMP/stubborn.pid")
 sys_check "SIGTERM: launcher exits 0 ($rc)" [ $rc = 0 ]
 sys_check "SIGTERM: children gone" bash -c "! kill -0 $pid2 2>/dev/null"
+# --qos-set reaches every child as IPT_QOS_SET, over the manifest's env.
+cat > "$SYS_TMP/q.yaml" <<'YAML'
+components:
+  - name: q
+    executable: /bin/sh
+    args: [-c, "echo qos=$IPT_QOS_SET"]
+    env: {IPT_QOS_SET: other}
+YAML
+timeout 30 "$SYS_BIN/ipt-launch" "$SYS_TMP/q.yaml" --qos-set field --until q > "$SYS_TMP/q.log" 2>&1
+sys_check "--qos-set field reaches the child" grep -q '^\[q\] qos=field$' "$SYS_TMP/q.log"
+timeout 30 "$SYS_BIN/ipt-launch" "$SYS_TMP/q.yaml" --until q > "$SYS_TMP/q2.log" 2>&1
+sys_check "without it the manifest's env holds" grep -q '^\[q\] qos=other$' "$SYS_TMP/q2.log"
 # Invalid manifests are rejected with exit 78 naming the key.
 printf 'components:\n  - {name: a, executable: x, colour: red}\n' > "$SYS_TMP/bad.yaml"
 "$SYS_BIN/ipt-launch" "$SYS_TMP/bad.yaml" > "$SYS_TMP/bad.log" 2>&1; rc=$?

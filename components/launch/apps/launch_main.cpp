@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     // Only forward --domain when it was chosen explicitly (flag or IPT_DOMAIN_ID).
     if (app.count("--domain") > 0 || std::getenv("IPT_DOMAIN_ID") != nullptr) opts.domain_id = ctx.options.domain_id;
     if (app.count("--log-level") > 0) opts.log_level = ctx.options.log_level;
+    if (app.count("--qos-set") > 0) opts.qos_set = ctx.options.qos_set;  // IPT_QOS_SET is inherited anyway
     opts.until = until;
     for (const auto& cf : config_for) {
       auto [n, v] = name_value(cf, "--config-for");

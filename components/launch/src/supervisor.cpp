@@ -105,6 +105,9 @@ void Supervisor::start(Child& c) {
     signal(SIGPIPE, SIG_DFL);
     for (const auto& [k, v] : c.spec.env) setenv(k.c_str(), v.c_str(), 1);
     if (options_.domain_id >= 0) setenv("IPT_DOMAIN_ID", std::to_string(options_.domain_id).c_str(), 1);
+    // The environment, not an argument: every ipt executable reads IPT_QOS_SET, and a child that
+    // is not one (a shell, a broker) is not handed an option it does not know.
+    if (!options_.qos_set.empty()) setenv("IPT_QOS_SET", options_.qos_set.c_str(), 1);
     std::vector<char*> argv;
     for (const auto& a : argv_s) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);

@@ -27,6 +27,7 @@ struct SupervisorOptions {
   std::string bin_dir;           // where bare executable names are looked up first
   int domain_id{-1};             // >= 0: passed as --domain N and IPT_DOMAIN_ID to every child
   std::string log_level;         // non-empty: passed as --log-level to every child
+  std::string qos_set;           // non-empty: IPT_QOS_SET for every child (over a manifest env)
   std::string until;             // non-empty: stop everything when this component ends for good
   std::map<std::string, std::vector<std::string>> extra_args;  // per component, appended
   std::map<std::string, std::string> config_overrides;         // per component: replaces config
