@@ -33,6 +33,9 @@ def main():
         h.get(port, "/api/vehicles")[1]["vehicles"]), 10, "every vehicle online after the restart")
     print(f"restarted monitor shows {len(vs)} vehicles online after {time.monotonic() - t0:.2f} s")
     h.check(time.monotonic() - t0 < 10, "late joiner sees every vehicle within 10 s")
+    ests = [v["estimate"] for v in vs if v.get("estimate")]
+    h.check(ests and all(0 < e["mode_mass"] <= 1 and 0 <= e["mode_x_m"] <= 0.8 for e in ests),
+            f"the latest estimates carry the posterior mode ({len(ests)} vehicles)")
     _, ns = h.get(port, "/api/nodes")
     h.check(ns["total"] == nodes, f"all {nodes} nodes known after restart ({ns['total']})")
     h.wait_for(lambda: len(finished(port)) >= 5, 90, "more finished missions")

@@ -45,6 +45,10 @@ EstimateUpdate to_record(const ipt::msg::AlignmentEstimate& s) {
   e.mean_x_m = s.mean_x_m();
   e.mean_y_m = s.mean_y_m();
   e.mean_h_m = s.mean_h_m();
+  e.mode_x_m = s.mode_x_m();
+  e.mode_y_m = s.mode_y_m();
+  e.mode_h_m = s.mode_h_m();
+  e.mode_mass = s.mode_mass();
   e.spread_m = s.spread_m();
   e.spread_h_m = s.spread_h_m();
   e.effective_sample_size = s.effective_sample_size();
@@ -159,6 +163,10 @@ void to_msg(const EstimateUpdate& r, ipt::msg::AlignmentEstimate& s) {
   s.mean_x_m(r.mean_x_m);
   s.mean_y_m(r.mean_y_m);
   s.mean_h_m(r.mean_h_m);
+  s.mode_x_m(r.mode_x_m);
+  s.mode_y_m(r.mode_y_m);
+  s.mode_h_m(r.mode_h_m);
+  s.mode_mass(r.mode_mass);
   s.spread_m(r.spread_m);
   s.spread_h_m(r.spread_h_m);
   s.effective_sample_size(r.effective_sample_size);

@@ -284,6 +284,24 @@ void FleetSim::measure(Vehicle& v, double t, std::int64_t now_ns, Sink& sink) {
   e.mean_x_m = mx;
   e.mean_y_m = my;
   e.mean_h_m = mh;
+  // The mode as the estimator defines it: the weighted mean of the particles within 2 cm of the
+  // best one, and their mass.
+  {
+    double sw = 0, sx = 0, sy = 0, sh = 0;
+    for (const Particle& q : v.particles) {
+      if (std::hypot(q.x - best->x, q.y - best->y) > 0.02) continue;
+      sw += q.w;
+      sx += q.w * q.x;
+      sy += q.w * q.y;
+      sh += q.w * q.h;
+    }
+    if (sw > 0) {
+      e.mode_x_m = sx / sw;
+      e.mode_y_m = sy / sw;
+      e.mode_h_m = sh / sw;
+      e.mode_mass = sw;
+    }
+  }
   e.spread_m = v.spread;
   e.spread_h_m = std::sqrt(vh);
   e.effective_sample_size = ess;

@@ -69,6 +69,8 @@ struct EstimateUpdate {
   std::uint32_t readings{0};
   double best_x_m{0}, best_y_m{0}, best_h_m{0};
   double mean_x_m{0}, mean_y_m{0}, mean_h_m{0};
+  // The posterior mode (what the mission reports as its estimate) and the mass near it.
+  double mode_x_m{0}, mode_y_m{0}, mode_h_m{0}, mode_mass{0};
   double spread_m{0};
   double spread_h_m{0};
   double effective_sample_size{0};
