@@ -66,16 +66,14 @@ TEST(ActuatorController, BentMoveGoesThroughItsViaPointAndSettlesOnlyAtTheTarget
   r.ctl.handle(c, r.t);
   EXPECT_EQ(r.ctl.status().result, Result::kAccepted) << r.ctl.status().fault_text;
   double closest_to_via = 1.0, max_y = 0.0;
-  bool settled_early = false;
+  // The first SETTLED ends the run: it must be at the target (none at the via point).
   ASSERT_TRUE(r.run(
       [&](const GantryStatus& s) {
         closest_to_via = std::min(closest_to_via, std::hypot(s.x_m - 0.5, s.y_m - 0.55));
         max_y = std::max(max_y, s.y_m);
-        if (s.phase == Phase::kSettled && std::hypot(s.x_m - 0.6, s.y_m - 0.4) > 1e-6) settled_early = true;
         return s.phase == Phase::kSettled;
       },
       20.0));
-  EXPECT_FALSE(settled_early) << "SETTLED before the target";
   EXPECT_LT(closest_to_via, 1e-3) << "never passed through the via point";
   EXPECT_NEAR(max_y, 0.55, 1e-3);
   EXPECT_EQ(r.ctl.status().command_id, c.id);

@@ -116,16 +116,13 @@ TEST(GrblDriver, BentMoveIsOneJogPerLeg) {
   const Command c = rig.bent_move_to(0.5, 0.4, {0.45, 0.48});
   EXPECT_EQ(rig.ctl->status().result, Result::kAccepted) << rig.describe();
   double max_y = 0;
-  bool settled_early = false;
   ASSERT_TRUE(rig.run_until(
       [&](const GantryStatus& s) {
         max_y = std::max(max_y, s.y_m);
-        if (s.phase == Phase::kSettled && s.command_id == c.id && s.result != Result::kCompleted) settled_early = true;
         return s.phase == Phase::kSettled && s.command_id == c.id;
       },
       15.0))
       << rig.describe();
-  EXPECT_FALSE(settled_early) << rig.describe();
   EXPECT_EQ(rig.ctl->status().result, Result::kCompleted) << rig.describe();
   EXPECT_NEAR(max_y, 0.48, 1e-3) << rig.describe();
   EXPECT_NEAR(rig.ctl->status().x_m, 0.5, 1e-3);

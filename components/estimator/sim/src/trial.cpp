@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace ipt::estimator::sim {
 
@@ -55,44 +56,42 @@ TrialResult run_trial(AlignmentSession& session, const SessionConfig& config, co
     const int leg_count = d.has_via ? 2 : 1;
     r.bent_moves += d.has_via ? 1 : 0;
     double since_sample_s = 0.0;  // time since the last on-move sample, carried across the bend
+    // The transmitter stream over `duration_s` of this command: where(t) gives the true pose and
+    // the pose the sample is stamped with, t seconds into the stretch.
+    auto stream = [&](double duration_s, auto where) {
+      if (!config.fuse_on_move) return;
+      double last_t = -1.0;
+      for (double t = sample_dt - since_sample_s; t < duration_s; t += sample_dt) {
+        const auto [at, stamped] = where(t);
+        SignalValues v;
+        v.input_current_a =
+            clip0(world.truth(at).input_current_a + sim.current_noise_a * standard_normal(noise));
+        session.add_reading(stamped, v, ReadingMode::kOnMove);
+        last_t = t;
+      }
+      since_sample_s = last_t >= 0.0 ? duration_s - last_t : since_sample_s + duration_s;
+    };
     for (int l = 0; l < leg_count; ++l) {
       const Pose2 from = pose, to = legs[l];
       const double length = distance_m(from, to);
       const double travel_s = length / sim.speed_m_s;
-      if (config.fuse_on_move && length > 0.0) {
+      if (length > 0.0) {
         const double ux = (to.x_m - from.x_m) / length, uy = (to.y_m - from.y_m) / length;
-        double last_t = -1.0;
-        for (double t = sample_dt - since_sample_s; t < travel_s; t += sample_dt) {
+        stream(travel_s, [&](double t) {
           const double s = sim.speed_m_s * t;
-          const Pose2 at{from.x_m + ux * s, from.y_m + uy * s};
-          // The pose the sample is stamped with lags by the pose latency (along this leg only:
-          // a sample just after the bend is stamped at most at the bend).
+          // The stamp lags by the pose latency (along this leg only: a sample just after the
+          // bend is stamped at most at the bend).
           const double stamp_s = std::max(0.0, s - sim.speed_m_s * sim.pose_latency_s);
-          const Pose2 stamped{from.x_m + ux * stamp_s, from.y_m + uy * stamp_s};
-          SignalValues v;
-          v.input_current_a =
-              clip0(world.truth(at).input_current_a + sim.current_noise_a * standard_normal(noise));
-          session.add_reading(stamped, v, ReadingMode::kOnMove);
-          last_t = t;
-        }
-        since_sample_s = last_t >= 0.0 ? travel_s - last_t : since_sample_s + travel_s;
+          return std::pair<Pose2, Pose2>{{from.x_m + ux * s, from.y_m + uy * s},
+                                         {from.x_m + ux * stamp_s, from.y_m + uy * stamp_s}};
+        });
       }
       r.path_m += length;
       r.time_s += travel_s;
       pose = to;
       if (l + 1 < leg_count) {
         // The stop at the via point: the gantry stands there, the stream goes on.
-        if (config.fuse_on_move) {
-          double last_t = -1.0;
-          for (double t = sample_dt - since_sample_s; t < sim.via_stop_s; t += sample_dt) {
-            SignalValues v;
-            v.input_current_a =
-                clip0(world.truth(pose).input_current_a + sim.current_noise_a * standard_normal(noise));
-            session.add_reading(pose, v, ReadingMode::kOnMove);
-            last_t = t;
-          }
-          since_sample_s = last_t >= 0.0 ? sim.via_stop_s - last_t : since_sample_s + sim.via_stop_s;
-        }
+        stream(sim.via_stop_s, [&](double) { return std::pair<Pose2, Pose2>{pose, pose}; });
         r.time_s += sim.via_stop_s;
       }
     }
