@@ -1,6 +1,8 @@
 #include "ipt/sensor/sensor_config.hpp"
 
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 
 #include "ipt/sensor/hwmon_sensor.hpp"
 #include "ipt/sensor/plant_source.hpp"
@@ -22,12 +24,16 @@ config::Schema sensor_schema() {
   s.add_double("sim.stuck_after_s", -1.0, -1.0, 1e6, "s", "sim failure knob: the value freezes this many s after start (-1 = never)");
   s.add_double("sim.silent_after_s", -1.0, -1.0, 1e6, "s", "sim failure knob: every read fails this many s after start: no samples, UNAVAILABLE answers (-1 = never)");
   s.add_int("sim.seed", 1, 0, 2147483647, "", "sim: seed of the generator behind noise and dropouts");
-  s.add_string("hwmon.mode", "hwmon", "hwmon: <root>/hwmonN/curr1_input (mA), in1_input (mV); iio: <root>/iio:deviceN/<ch>_raw * <ch>_scale", {"hwmon", "iio"});
+  s.add_string("hwmon.mode", "hwmon", "hwmon: <root>/hwmonN/curr1_input (mA), in1_input (mV); iio: <root>/iio:deviceN/(<ch>_raw + offset) * scale, scale/offset per channel else the shared in_voltage_scale/in_current_scale", {"hwmon", "iio"});
   s.add_string("hwmon.root", "/sys/class/hwmon", "Sysfs folder holding the devices (iio: /sys/bus/iio/devices; tests: a temp folder)");
-  s.add_string("hwmon.device_name", "ina226", "Content of the device's `name` file (ina226, ina238, ina219, ...)");
+  s.add_string("hwmon.device_name", "ina226", "Content of the device's `name` file (ina238, ina226, ina219, ...)");
+  s.add_string("hwmon.device_path", "", "Stable selector: the device's sysfs folder, e.g. /sys/bus/i2c/devices/1-0040 (its hwmon/hwmonN or iio:deviceN child is read); empty: by name under root");
+  s.add_int("hwmon.i2c_bus", -1, -1, 1023, "", "Stable selector with hwmon.i2c_address: the I2C bus number (the 1 of /dev/i2c-1); -1: not used");
+  s.add_string("hwmon.i2c_address", "", "Stable selector with hwmon.i2c_bus: the 7-bit address in hex, e.g. 0x40; empty: not used");
   s.add_string("hwmon.current_file", "curr1_input", "hwmon: current file in mA; iio: channel prefix such as in_current3");
   s.add_string("hwmon.voltage_file", "in1_input", "hwmon: bus voltage file in mV; iio: channel prefix such as in_voltage1");
-  s.add_double("hwmon.current_scale", 1.0, 1e-6, 1e6, "", "Correction factor on the current (shunt differs from the driver's)").advanced();
+  s.add_int("hwmon.shunt_resistor_uohm", 0, 0, 2147483647, "uohm", "hwmon: written to the kernel's <dev>/shunt_resistor (ina2xx driver) at start so curr1_input and power1_input are right; 0: leave the kernel's value");
+  s.add_double("hwmon.current_scale", 1.0, 1e-6, 1e6, "", "Factor on the current where the kernel cannot be told the shunt (ina238 without a device-tree shunt-resistor, an amplifier before an IIO ADC); does not correct power1_input").advanced();
   s.add_double("hwmon.max_abs_current_a", 50.0, 0.001, 1e4, "A", "Readings beyond this are rejected as implausible").advanced();
   s.add_double("hwmon.max_abs_voltage_v", 100.0, 0.001, 1e4, "V", "Readings beyond this are rejected as implausible").advanced();
   add_plant_keys(s);
@@ -48,12 +54,28 @@ std::unique_ptr<SensorDriver> make_driver(const config::Config& cfg,
     h.mode = cfg.get_string("hwmon.mode");
     h.root = cfg.get_string("hwmon.root");
     h.device_name = cfg.get_string("hwmon.device_name");
+    h.device_path = cfg.get_string("hwmon.device_path");
+    h.i2c_bus = static_cast<int>(cfg.get_int("hwmon.i2c_bus"));
+    const std::string addr = cfg.get_string("hwmon.i2c_address");
+    if (!addr.empty()) {
+      const bool hex = addr.size() > 2 && addr.size() <= 4 && addr[0] == '0' && (addr[1] == 'x' || addr[1] == 'X') &&
+                       addr.find_first_not_of("0123456789abcdefABCDEF", 2) == std::string::npos;
+      if (!hex) {
+        throw config::ConfigError("hwmon.i2c_address: '" + addr + "' is not a hex I2C address such as 0x40");
+      }
+      h.i2c_address = static_cast<int>(std::stol(addr.substr(2), nullptr, 16));
+    }
     h.current_file = cfg.get_string("hwmon.current_file");
+    h.shunt_resistor_uohm = static_cast<long>(cfg.get_int("hwmon.shunt_resistor_uohm"));
     h.voltage_file = cfg.get_string("hwmon.voltage_file");
     h.current_scale = cfg.get_double("hwmon.current_scale");
     h.max_abs_current_a = cfg.get_double("hwmon.max_abs_current_a");
     h.max_abs_voltage_v = cfg.get_double("hwmon.max_abs_voltage_v");
-    return std::make_unique<HwmonSensor>(h);
+    try {
+      return std::make_unique<HwmonSensor>(h);
+    } catch (const std::invalid_argument& e) {
+      throw config::ConfigError(e.what());
+    }
   }
   SimSensorParams p;
   p.noise_a = cfg.get_double("sim.noise_a");
