@@ -21,3 +21,12 @@ ipt_sd_notify_test(estimator 122)
 ipt_sd_notify_test(mission 123)
 # @WORK@ is the test's temporary directory; port 0 lets the kernel pick a free dashboard port.
 ipt_sd_notify_test(fleet 124 run --port 0 --db @WORK@/fleet-history.sqlite)
+
+# deploy/systemd: every unit passes systemd-analyze verify (ExecStart at the built executables) and
+# rates below 4.0 in systemd-analyze security; sysusers/tmpfiles files make ipt and its dirs.
+# Skips (77) where systemd's tools are absent (Debian package systemd, in tests/packages.txt).
+add_test(NAME common_systemd_units_verify_and_security
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd_units_test.sh ${CMAKE_BINARY_DIR}/bin
+          ${CMAKE_SOURCE_DIR}/deploy/systemd 4.0)
+set_tests_properties(common_systemd_units_verify_and_security PROPERTIES TIMEOUT 120 LABELS "component"
+                     SKIP_RETURN_CODE 77)
