@@ -4,6 +4,7 @@ ipt_gtest(test_fleet_store SOURCES store_test.cpp LIBS ipt_fleet_core LABELS uni
 ipt_gtest(test_fleet_core SOURCES core_test.cpp LIBS ipt_fleet_core LABELS unit)
 ipt_gtest(test_fleet_sim SOURCES sim_test.cpp LIBS ipt_fleet_core LABELS unit)
 ipt_gtest(test_fleet_http SOURCES http_test.cpp LIBS ipt_fleet_http LABELS component)
+ipt_gtest(test_fleet_metrics SOURCES metrics_test.cpp LIBS ipt_fleet_core LABELS unit)
 
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
@@ -23,6 +24,12 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/status_test.py
             --bin ${_bin} --profiles ${_profiles} --domain 103 --workdir ${CMAKE_CURRENT_BINARY_DIR}/status)
   set_tests_properties(fleet_status_cli PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1 TIMEOUT 120 LABELS "system")
+  # /metrics passes promtool check metrics twice, and no counter/bucket/_sum/_count falls between.
+  add_test(NAME fleet_metrics_promtool_and_monotonic
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/metrics_test.py
+            --bin ${_bin} --profiles ${_profiles} --domain 105 --workdir ${CMAKE_CURRENT_BINARY_DIR}/metrics)
+  set_tests_properties(fleet_metrics_promtool_and_monotonic PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1
+                       TIMEOUT 120 LABELS "system" SKIP_RETURN_CODE 77)
 endif()
 # The full-size fleet (50 vehicles, 500 nodes) for a short run; docs/fleet.md has a long one.
 add_test(NAME fleet_bench_short

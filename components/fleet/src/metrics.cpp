@@ -4,48 +4,49 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace ipt::fleet {
 
-void Window::add(double v) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  values_.push_back(v);
-  while (values_.size() > capacity_) values_.pop_front();
+Histogram::Histogram(std::vector<double> upper_bounds) : bounds_(std::move(upper_bounds)) {
+  for (std::size_t i = 0; i < bounds_.size(); ++i) {
+    if (!std::isfinite(bounds_[i]) || (i > 0 && !(bounds_[i] > bounds_[i - 1]))) {
+      throw std::invalid_argument("histogram bucket bounds must be finite and strictly increasing (bound " +
+                                  std::to_string(i) + " is " + std::to_string(bounds_[i]) + ")");
+    }
+  }
+  per_bucket_.assign(bounds_.size() + 1, 0);
 }
 
-double Window::quantile(double q) const {
-  std::vector<double> v = values();
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const double pos = std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = static_cast<std::size_t>(std::ceil(pos));
-  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
+void Histogram::observe(double v) {
+  if (!std::isfinite(v) || v < 0) return;
+  // First bound >= v: "le" buckets are inclusive.
+  const auto i = static_cast<std::size_t>(std::lower_bound(bounds_.begin(), bounds_.end(), v) - bounds_.begin());
+  ++per_bucket_[i];
+  sum_ += v;
+  ++count_;
 }
 
-double Window::max() const {
-  std::vector<double> v = values();
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  return *std::max_element(v.begin(), v.end());
+std::vector<std::uint64_t> Histogram::cumulative_counts() const {
+  std::vector<std::uint64_t> c(per_bucket_.size());
+  std::uint64_t acc = 0;
+  for (std::size_t i = 0; i < per_bucket_.size(); ++i) c[i] = acc += per_bucket_[i];
+  return c;
 }
 
-std::size_t Window::size() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return values_.size();
-}
-
-std::vector<double> Window::values() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return {values_.begin(), values_.end()};
+const std::vector<double>& ingest_lag_buckets_s() {
+  static const std::vector<double> b{0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10};
+  return b;
 }
 
 void Metrics::sample_received(const std::string& topic, double lag_s) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++samples_[topic];
-  lag_[topic].add(lag_s);
+  lag_.try_emplace(topic, ingest_lag_buckets_s()).first->second.observe(std::max(0.0, lag_s));
 }
 
 void Metrics::mission_finished(const std::string& outcome) {
@@ -61,8 +62,7 @@ void Metrics::http_request(int status) {
 void Metrics::db_commit(double seconds) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++commits_;
-  commit_seconds_sum_ += seconds;
-  last_commit_s_ = seconds;
+  commit_seconds_sum_ += std::max(0.0, seconds);
 }
 
 std::uint64_t Metrics::samples_total(const std::string& topic) const {
@@ -71,20 +71,42 @@ std::uint64_t Metrics::samples_total(const std::string& topic) const {
   return it == samples_.end() ? 0 : it->second;
 }
 
-std::vector<double> Metrics::lag_values(const std::string& topic) const {
+Histogram Metrics::lag_histogram(const std::string& topic) const {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = lag_.find(topic);
-  return it == lag_.end() ? std::vector<double>{} : it->second.values();
+  return it == lag_.end() ? Histogram(ingest_lag_buckets_s()) : it->second;
 }
 
 namespace {
+// The shortest of 15-17 significant digits that reads back as v (so le="0.1", not
+// 0.10000000000000001, and a large counter-like sum loses nothing); infinities as +Inf/-Inf.
 std::string num(double v) {
   if (std::isnan(v)) return "NaN";
-  std::ostringstream o;
-  o.precision(9);
-  o << v;
-  return o.str();
+  if (std::isinf(v)) return v > 0 ? "+Inf" : "-Inf";
+  std::string s;
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::ostringstream o;
+    o.precision(digits);
+    o << v;
+    s = o.str();
+    if (std::strtod(s.c_str(), nullptr) == v) break;
+  }
+  return s;
 }
+
+// Label values escape backslash, double quote and newline; HELP text backslash and newline.
+std::string escape(const std::string& s, bool quote) {
+  std::string r;
+  for (char c : s) {
+    if (c == '\\') r += "\\\\";
+    else if (c == '\n') r += "\\n";
+    else if (c == '"' && quote) r += "\\\"";
+    else r += c;
+  }
+  return r;
+}
+
+std::string label(const std::string& value) { return "\"" + escape(value, true) + "\""; }
 }  // namespace
 
 std::string Metrics::render() const {
@@ -92,20 +114,20 @@ std::string Metrics::render() const {
   std::lock_guard<std::mutex> lock(mutex_);
   o << "# HELP ipt_fleet_samples_received_total DDS samples received by the monitor, per topic.\n"
        "# TYPE ipt_fleet_samples_received_total counter\n";
-  for (const auto& [t, n] : samples_) o << "ipt_fleet_samples_received_total{topic=\"" << t << "\"} " << n << "\n";
-  o << "# HELP ipt_fleet_ingest_lag_seconds Time from a sample's source time to its being visible in "
-       "the monitor's API (last 2048 samples per topic).\n"
-       "# TYPE ipt_fleet_ingest_lag_seconds summary\n";
-  for (const auto& [t, w] : lag_) {
-    for (double q : {0.5, 0.95, 0.99}) {
-      o << "ipt_fleet_ingest_lag_seconds{topic=\"" << t << "\",quantile=\"" << q << "\"} "
-        << num(w.quantile(q)) << "\n";
+  for (const auto& [t, n] : samples_) o << "ipt_fleet_samples_received_total{topic=" << label(t) << "} " << n << "\n";
+  o << "# HELP ipt_fleet_ingest_lag_seconds Time from a sample's source time to its being applied in the "
+       "monitor's memory (visible in the API), per topic, since the monitor started; a negative lag (source "
+       "clock ahead) counts as 0.\n"
+       "# TYPE ipt_fleet_ingest_lag_seconds histogram\n";
+  for (const auto& [t, h] : lag_) {
+    const std::vector<std::uint64_t> c = h.cumulative_counts();
+    const std::string topic = "topic=" + label(t);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      const std::string le = i < h.upper_bounds().size() ? num(h.upper_bounds()[i]) : "+Inf";
+      o << "ipt_fleet_ingest_lag_seconds_bucket{" << topic << ",le=\"" << le << "\"} " << c[i] << "\n";
     }
-    const std::vector<double> v = w.values();
-    double sum = 0;
-    for (double x : v) sum += x;
-    o << "ipt_fleet_ingest_lag_seconds_sum{topic=\"" << t << "\"} " << num(sum) << "\n";
-    o << "ipt_fleet_ingest_lag_seconds_count{topic=\"" << t << "\"} " << v.size() << "\n";
+    o << "ipt_fleet_ingest_lag_seconds_sum{" << topic << "} " << num(h.sum()) << "\n";
+    o << "ipt_fleet_ingest_lag_seconds_count{" << topic << "} " << h.count() << "\n";
   }
   o << "# HELP ipt_fleet_missions_total Missions that reached a terminal phase since the monitor "
        "started, by outcome.\n# TYPE ipt_fleet_missions_total counter\n";
@@ -132,11 +154,13 @@ std::string Metrics::render() const {
     << "ipt_fleet_db_commit_seconds_count " << commits_ << "\n";
   if (gauges_) {
     std::string last_base;
-    for (const auto& [name, value] : gauges_()) {
-      const std::string base = name.substr(0, name.find('{'));
-      if (base != last_base) o << "# TYPE " << base << " gauge\n";
+    for (const Gauge& g : gauges_()) {
+      const std::string base = g.name.substr(0, g.name.find('{'));
+      if (base != last_base) {
+        o << "# HELP " << base << " " << escape(g.help, false) << "\n# TYPE " << base << " gauge\n";
+      }
       last_base = base;
-      o << name << " " << num(value) << "\n";
+      o << g.name << " " << num(g.value) << "\n";
     }
   }
   return o.str();

@@ -134,15 +134,22 @@ int run_monitor(const MonitorOptions& o, const std::string& profiles_path, int d
 
   metrics.set_gauges([&] {
     const std::int64_t now = ipt::time::now_ns();
-    return std::vector<std::pair<std::string, double>>{
-        {"ipt_fleet_vehicles", static_cast<double>(core.vehicle_count())},
-        {"ipt_fleet_nodes", static_cast<double>(core.node_count())},
-        {"ipt_fleet_nodes_charge_due", static_cast<double>(core.charge_due_count(now))},
-        {"ipt_fleet_mission_details_cached", static_cast<double>(core.details_cached())},
-        {"ipt_fleet_ingest_queue_depth", static_cast<double>(ingest.queue_depth())},
-        {"ipt_fleet_history_missions", static_cast<double>(store.count("missions"))},
-        {"ipt_fleet_history_soil_records", static_cast<double>(store.count("soil"))},
-        {"process_resident_memory_bytes", resident_memory_bytes()},
+    return std::vector<Metrics::Gauge>{
+        {"ipt_fleet_vehicles", "Vehicles the monitor knows (seen live or in the history).",
+         static_cast<double>(core.vehicle_count())},
+        {"ipt_fleet_nodes", "Buried nodes the monitor knows (seen live or in the history).",
+         static_cast<double>(core.node_count())},
+        {"ipt_fleet_nodes_charge_due", "Nodes due for a charge (low state of charge, never or long ago charged).",
+         static_cast<double>(core.charge_due_count(now))},
+        {"ipt_fleet_mission_details_cached", "Missions whose gantry path and clouds are held in memory (LRU).",
+         static_cast<double>(core.details_cached())},
+        {"ipt_fleet_ingest_queue_depth", "Samples received but not yet applied by the ingest thread.",
+         static_cast<double>(ingest.queue_depth())},
+        {"ipt_fleet_history_missions", "Mission rows in the history file.",
+         static_cast<double>(store.count("missions"))},
+        {"ipt_fleet_history_soil_records", "Soil record rows in the history file.",
+         static_cast<double>(store.count("soil"))},
+        {"process_resident_memory_bytes", "Resident memory of the monitor process in bytes.", resident_memory_bytes()},
     };
   });
 
