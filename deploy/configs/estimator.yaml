@@ -51,6 +51,8 @@ planner:
   stop_radius_m: 0.009
   # Information planners: mass within stop_radius_m that stops range [0.1, 0.999]
   stop_mass: 0.9
+  # Information planners: the stop also needs the posterior mode (the published estimate) this close to the gantry, else a last short move goes to it (0 = off) [m] range [0, 0.05] m
+  stop_mode_m: 0.0045
   # entropy: count the mirror ambiguity a straight move leaves (a hypothesis and its image across the path read alike)
   mirror_aware: true
   # entropy: share of a candidate's expected remaining distance to the receiver charged as path (0 = this move only) range [0, 10]

@@ -163,6 +163,51 @@ TEST_P(InfoPlanners, RefinesToConcentratedMode) {
   EXPECT_LT(distance_m(d.target, rx), 0.003);
 }
 
+// The stop and the published estimate use the same point: with most of the belief within the
+// stop radius of the gantry but the mode 6 mm away, the old rule (stop_mode_m = 0) stops there,
+// while stop_mode_m makes a last short move to the mode, and then stops. (system_mission_sim
+// once stopped 11 mm off with 90 % of the mass within 9 mm and the mode 6.6 mm off.)
+TEST_P(InfoPlanners, StopsWhereTheModeIs) {
+  auto model = std::make_shared<AnalyticModel>();
+  const Pose2 rx{0.3, 0.5};
+  const Pose2 beside{rx.x_m + 0.006, rx.y_m};
+  auto pinned = [&](double stop_mode_m) {
+    auto s = std::make_unique<AlignmentSession>(model);
+    SessionConfig c = ours(GetParam());
+    c.planner.stop_radius_m = 0.009;
+    c.planner.stop_mode_m = stop_mode_m;
+    s->start(c, 2);
+    for (int k = 0; k < 8; ++k) {
+      const double a = 2.0 * M_PI * k / 8.0;
+      const Pose2 p{rx.x_m + 0.12 * std::cos(a), rx.y_m + 0.12 * std::sin(a)};
+      SignalValues v;
+      v.input_current_a = truth_current(p, rx);
+      s->add_reading(p, v, ReadingMode::kSettled);
+    }
+    SignalValues v;
+    v.input_current_a = truth_current(beside, rx);
+    s->add_reading(beside, v, ReadingMode::kSettled);
+    return s;
+  };
+  {
+    auto s = pinned(0.0);
+    const Estimate e = s->estimate();
+    ASSERT_LT(distance_m(e.mode, rx), 0.003) << "mode " << e.mode.x_m << ", " << e.mode.y_m;
+    ASSERT_GE(s->filter().mass_within(beside, 0.009), 0.9) << "the belief is not within the stop radius";
+    EXPECT_EQ(s->next_pose().kind, PlanDecision::Kind::kAligned) << "the rule without the mode stops beside it";
+  }
+  auto s = pinned(0.0045);
+  const PlanDecision d = s->next_pose();
+  ASSERT_EQ(d.kind, PlanDecision::Kind::kMove) << "stopped " << distance_m(s->estimate().mode, beside)
+                                               << " m from the mode";
+  EXPECT_STREQ(d.reason, "refine");
+  EXPECT_LT(distance_m(d.target, rx), 0.003);
+  travel(*s, beside, d.target, rx);
+  const PlanDecision last = s->next_pose();
+  EXPECT_EQ(last.kind, PlanDecision::Kind::kAligned) << "no stop at the mode: " << last.reason;
+  EXPECT_LE(distance_m(s->estimate().mode, d.target), 0.0045);
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, InfoPlanners, ::testing::Values("entropy", "expected_moves", "entropy_bonus",
                                                               "entropy_ours", "entropy_bent"));
 

@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
   a->add_option("--remaining-path-weight", align.remaining_path_weight,
                 "Our variants: weight of the expected distance left after a move (default: the variant's)")
       ->check(CLI::Range(0.0, 10.0));
+  a->add_option("--stop-mode-m", align.stop_mode_m,
+                "Our variants: the stop needs the mode this close to the gantry, m (0 = off; default: the variant's)")
+      ->check(CLI::Range(0.0, 0.05));
   std::uint64_t update_seed = 1;
   std::vector<std::size_t> sizes = {1875, 100000, 1000000};
   double seconds = 1.0;

@@ -30,6 +30,7 @@ void validate(const PlannerConfig& c) {
   if (!(c.mls_stop_m > 0.0)) reject("mls_stop_m", c.mls_stop_m, "> 0 m");
   if (!(c.stop_radius_m > 0.0)) reject("stop_radius_m", c.stop_radius_m, "> 0 m");
   if (!(c.stop_mass > 0.0 && c.stop_mass <= 1.0)) reject("stop_mass", c.stop_mass, "in (0, 1]");
+  if (!(c.stop_mode_m >= 0.0)) reject("stop_mode_m", c.stop_mode_m, ">= 0 m");
   if (c.subsample < 4 || c.subsample > 1024) reject("subsample", c.subsample, "4..1024");
   if (c.grid < 0 || c.grid > 64) reject("grid", c.grid, "0..64");
   if (c.candidate_particles < 0 || c.candidate_particles > 1024) {
@@ -117,7 +118,8 @@ class InfoPlanner final : public Planner {
   PlanDecision plan(const ParticleFilter& f, const Estimate& est, const Pose2& current,
                     const SensingPlan& sensing, Rng& rng) override {
     PlanDecision d;
-    if (f.mass_within(current, config_.stop_radius_m) >= config_.stop_mass) {
+    if (f.mass_within(current, config_.stop_radius_m) >= config_.stop_mass &&
+        (config_.stop_mode_m <= 0.0 || distance_m(est.mode, current) <= config_.stop_mode_m)) {
       d.kind = PlanDecision::Kind::kAligned;
       d.target = current;
       d.reason = "converged";

@@ -105,6 +105,10 @@ double hypot2(double a, double b) { return std::sqrt(a * a + b * b); }
 
 }  // namespace
 
+// Our variants stop only with the mode this close to the gantry (see PlannerConfig::stop_mode_m);
+// the estimator node's planner.stop_mode_m default is the same figure.
+constexpr double kOursStopModeM = 0.0045;
+
 SessionConfig make_variant(const std::string& name, const Scenario& sc, const ModelInfo& info) {
   SessionConfig c;
   c.filter.workspace = sc.workspace;
@@ -211,6 +215,7 @@ SessionConfig make_variant(const std::string& name, const Scenario& sc, const Mo
     c.planner.remaining_path_weight = 0.5;
     c.planner.align_bonus = 2.0;
     c.planner.stop_radius_m = 0.009;
+    c.planner.stop_mode_m = kOursStopModeM;
   }
   // Bent moves (one command through a via point) break the mirror ambiguity of a straight sweep;
   // they need readings along the legs, so the planner only plans them when the current is sampled
@@ -501,6 +506,11 @@ std::vector<VariantStats> run_align(const Scenario& sc, const AlignOptions& opt)
       if (opt.remaining_path_weight) {
         config.planner.remaining_path_weight = *opt.remaining_path_weight;
         std::snprintf(buf, sizeof buf, "%srw=%g", label == name ? "[" : ",", *opt.remaining_path_weight);
+        label += buf;
+      }
+      if (opt.stop_mode_m) {
+        config.planner.stop_mode_m = *opt.stop_mode_m;
+        std::snprintf(buf, sizeof buf, "%ssm=%g", label == name ? "[" : ",", *opt.stop_mode_m);
         label += buf;
       }
       if (label != name) label += "]";

@@ -44,6 +44,7 @@ config::Schema estimator_node_schema() {
                "entropy: nats credited per unit chance that a move ends aligned (0 = pure information)");
   s.add_double("planner.stop_radius_m", 0.009, 0.0005, 0.05, "m", "Information planners: posterior mass radius of the stopping rule");
   s.add_double("planner.stop_mass", 0.9, 0.1, 0.999, "", "Information planners: mass within stop_radius_m that stops");
+  s.add_double("planner.stop_mode_m", 0.0045, 0.0, 0.05, "m", "Information planners: the stop also needs the posterior mode (the published estimate) this close to the gantry, else a last short move goes to it (0 = off)");
   s.add_bool("planner.mirror_aware", true,
              "entropy: count the mirror ambiguity a straight move leaves (a hypothesis and its image across the path read alike)");
   s.add_double("planner.remaining_path_weight", 0.5, 0.0, 10.0, "",
@@ -112,6 +113,7 @@ SessionConfig session_config_from(const config::Config& cfg) {
   s.planner.align_bonus = cfg.get_double("planner.align_bonus");
   s.planner.stop_radius_m = cfg.get_double("planner.stop_radius_m");
   s.planner.stop_mass = cfg.get_double("planner.stop_mass");
+  s.planner.stop_mode_m = cfg.get_double("planner.stop_mode_m");
   s.planner.mirror_aware = cfg.get_bool("planner.mirror_aware");
   s.planner.remaining_path_weight = cfg.get_double("planner.remaining_path_weight");
   s.planner.via_candidates = static_cast<int>(cfg.get_int("planner.via_candidates"));

@@ -18,8 +18,11 @@
 // The two information planners share the stopping rule and the final refinement, both about the
 // belief, not the signal level (the signal is flat at the peak and says little about a few
 // millimetres there):
-//   aligned         posterior mass within stop_radius_m of the gantry >= stop_mass;
-//   refine          not aligned, but the mass within stop_radius_m of the mode is: move there;
+//   aligned         posterior mass within stop_radius_m of the gantry >= stop_mass, and the
+//                   mode (the published estimate) within stop_mode_m of the gantry: the gantry
+//                   stops where the estimate is;
+//   refine          not aligned, but the mass within stop_radius_m of the mode is: move there
+//                   (also the last short move when only the mode is too far from the gantry);
 //   explore         otherwise, pick the best candidate by the planner's score
 //                   ("explore_bent" when it is a bent move through a via point; "exploit" when
 //                   the mode holds exploit_mass).
@@ -41,6 +44,11 @@ struct PlannerConfig {
 
   double stop_radius_m{0.005};
   double stop_mass{0.9};
+  // The stop also needs the mode within this distance of the gantry (0: no such condition).
+  // Without it the gantry could stop with 90 % of the mass within stop_radius_m but the mode,
+  // which is what the estimator publishes and the mission reports, several mm away on the far
+  // side: the gantry then sits up to mode error + stop_radius_m from the receiver.
+  double stop_mode_m{0.0};
 
   int subsample{48};             // posterior particles the predictions are made on
   int grid{6};                   // grid x grid candidate poses over the workspace

@@ -105,6 +105,8 @@ struct AlignOptions {
   // for measuring the moves / path trade-off. A variant run with one is labelled with it.
   std::optional<double> path_cost_per_m;
   std::optional<double> remaining_path_weight;
+  // Override of our variants' PlannerConfig::stop_mode_m (0 = the stop rule without the mode).
+  std::optional<double> stop_mode_m;
 };
 
 // A failure: not declared aligned within max_moves (30), or ending more than 3 cm off.
