@@ -30,3 +30,11 @@ add_test(NAME common_systemd_units_verify_and_security
           ${CMAKE_SOURCE_DIR}/deploy/systemd 4.0)
 set_tests_properties(common_systemd_units_verify_and_security PROPERTIES TIMEOUT 120 LABELS "component"
                      SKIP_RETURN_CODE 77)
+
+# The same units really run under systemd (PID 1 of its own namespaces, the host untouched): READY,
+# no restart over 2.5 watchdog periods, no capabilities, data flowing, clean stop. Root; skips (77)
+# without root/unshare/systemd or where systemd is PID 1. Domain 128 and discovery port 11928.
+add_test(NAME common_systemd_sandbox_units_run
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd_sandbox_test.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} 128 11928)
+set_tests_properties(common_systemd_sandbox_units_run PROPERTIES TIMEOUT 180 LABELS "system;root"
+                     SKIP_RETURN_CODE 77)

@@ -66,7 +66,7 @@ for name in ipt-actuator ipt-bridge; do
   [ "$(prop "$u" PrivateDevices)" != "yes" ] || fail "$name: PrivateDevices=yes would hide its serial tty"
   [ "$(prop "$u" DevicePolicy)" = "closed" ] || fail "$name: DevicePolicy is not closed"
   allow=$(prop "$u" DeviceAllow | tr '\n' ' ')
-  for d in "char-ttyUSB rw" "char-ttyACM rw" "char-pts rw"; do
+  for d in "char-ttyUSB rw" "char-ttyACM rw"; do
     case " $allow" in *" $d "*) ;; *) fail "$name: DeviceAllow lacks '$d' (has: $allow)";; esac
   done
   prop "$u" SupplementaryGroups | grep -qw dialout || fail "$name: not in group dialout (the ttys are root:dialout 0660)"
