@@ -29,13 +29,20 @@ def main():
     time.sleep(2.0)
     mon, port = h.start_monitor(a, "monitor-2", db)
     t0 = time.monotonic()
-    vs = h.wait_for(lambda: (lambda v: v if len(v) == vehicles and all(x["online"] for x in v) else None)(
-        h.get(port, "/api/vehicles")[1]["vehicles"]), 10, "every vehicle online after the restart")
-    print(f"restarted monitor shows {len(vs)} vehicles online after {time.monotonic() - t0:.2f} s")
-    h.check(time.monotonic() - t0 < 10, "late joiner sees every vehicle within 10 s")
-    ests = [v["estimate"] for v in vs if v.get("estimate")]
-    h.check(ests and all(0 < e["mode_mass"] <= 1 and 0 <= e["mode_x_m"] <= 0.8 for e in ests),
-            f"the latest estimates carry the posterior mode ({len(ests)} vehicles)")
+    # A late joiner's view is complete once every vehicle is online AND its latest estimate came
+    # back: each topic has its own reader, matched and replayed (transient local) on its own, so
+    # the vehicles are online (MissionStatus, GantryState heartbeats) typically 20-70 ms before
+    # the AlignmentEstimate replay lands (measured over 8 restarts: 7 had 0 of 3 estimates at that
+    # moment). A vehicle between missions publishes no new estimate, so only the replay brings it.
+    def view():
+        v = h.get(port, "/api/vehicles")[1]["vehicles"]
+        return v if len(v) == vehicles and all(x["online"] and x.get("estimate") for x in v) else None
+    vs = h.wait_for(view, 10, "every vehicle online with its latest estimate after the restart")
+    print(f"restarted monitor shows {len(vs)} vehicles online, with estimates, after {time.monotonic() - t0:.2f} s")
+    h.check(time.monotonic() - t0 < 10, "late joiner sees every vehicle and its estimate within 10 s")
+    ests = [v["estimate"] for v in vs]
+    bad = [e for e in ests if not (0 < e["mode_mass"] <= 1 and 0 <= e["mode_x_m"] <= 0.8 and 0 <= e["mode_y_m"] <= 0.8)]
+    h.check(not bad, f"the latest estimates of all {len(ests)} vehicles carry the posterior mode ({bad})")
     _, ns = h.get(port, "/api/nodes")
     h.check(ns["total"] == nodes, f"all {nodes} nodes known after restart ({ns['total']})")
     h.wait_for(lambda: len(finished(port)) >= 5, 90, "more finished missions")

@@ -170,5 +170,45 @@ TEST(FleetSim, EveryMissionEndsInBoundedTime) {
   std::printf("slowest quota: %.1f s (seed %d)\n", worst_s, worst_seed);
 }
 
+// The restart test checks that the latest estimate of every vehicle carries the posterior mode:
+// 0 < mode_mass <= 1 and the mode inside the workspace, for every estimate the simulator
+// publishes, in every phase (first reading, converged cloud, the last estimate of a failed run).
+TEST(FleetSim, EveryEstimateCarriesTheMode) {
+  struct Modes : Sink {
+    std::size_t n{0}, bad{0};
+    double max_mass{0};
+    std::string first_bad;
+    double edge{0};
+    void publish(const Event& e) override {
+      const auto* r = std::get_if<EstimateUpdate>(&e);
+      if (r == nullptr) return;
+      ++n;
+      max_mass = std::max(max_mass, r->mode_mass);
+      const bool ok = r->mode_mass > 0 && r->mode_mass <= 1 && r->mode_x_m >= 0 && r->mode_x_m <= edge &&
+                      r->mode_y_m >= 0 && r->mode_y_m <= edge;
+      if (!ok && bad++ == 0) {
+        char b[160];
+        std::snprintf(b, sizeof b, "mass %.17g at (%.4f, %.4f)", r->mode_mass, r->mode_x_m, r->mode_y_m);
+        first_bad = b;
+      }
+    }
+  };
+  SimParams p = fast();
+  p.particles = 800;
+  double max_mass = 0;
+  for (int seed = 1; seed <= 20; ++seed) {
+    std::mt19937_64 g(static_cast<std::uint64_t>(seed));
+    FleetSim sim(p, g, 1'700'000'000'000'000'000LL);
+    Modes m;
+    m.edge = p.workspace_m;
+    const std::int64_t start = 1'700'000'000'000'000'000LL;
+    for (int i = 0; i <= 1200; ++i) sim.step(start + static_cast<std::int64_t>(i) * 50'000'000LL, m);
+    ASSERT_GT(m.n, 50u) << "seed " << seed;
+    EXPECT_EQ(m.bad, 0u) << "seed " << seed << ": " << m.bad << " of " << m.n << " estimates, first " << m.first_bad;
+    max_mass = std::max(max_mass, m.max_mass);
+  }
+  std::printf("largest mode mass: %.17g\n", max_mass);
+}
+
 }  // namespace
 }  // namespace ipt::fleet
