@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+
 using ipt::config::Config;
 using ipt::config::ConfigError;
 using ipt::config::Schema;
@@ -86,6 +89,61 @@ TEST(Config, InvalidYamlAndMissingFileAreErrors) {
 TEST(Config, NonFiniteNumbersAreRejected) {
   EXPECT_NE(error_of(make_schema(), "gantry: {speed_m_s: .nan}\n"), "");
   EXPECT_NE(error_of(make_schema(), "gantry: {speed_m_s: 0.1abc}\n"), "");
+}
+
+// yaml-cpp keeps the last of two equal keys silently (issue 12): a repeated key is refused,
+// naming the key, the file and both lines, at any depth and across two copies of its section.
+TEST(Config, DuplicateKeyIsRefusedWithBothLines) {
+  const Schema s = make_schema();
+  std::string e = error_of(s, "driver: sim\ngantry:\n  speed_m_s: 0.1\n  speed_m_s: 0.2\n");
+  EXPECT_NE(e.find("test.yaml: line 4: duplicate key 'gantry.speed_m_s' (first given at line 3)"),
+            std::string::npos) << e;
+  e = error_of(s, "driver: sim\ndriver: grbl\n");
+  EXPECT_NE(e.find("test.yaml: line 2: duplicate key 'driver' (first given at line 1)"), std::string::npos) << e;
+  // The same key in two copies of its section.
+  e = error_of(s, "gantry:\n  speed_m_s: 0.1\nfilter:\n  particles: 100\ngantry:\n  speed_m_s: 0.3\n");
+  EXPECT_NE(e.find("line 6: duplicate key 'gantry.speed_m_s' (first given at line 2)"), std::string::npos) << e;
+  // Flow maps too.
+  e = error_of(s, "gantry: {speed_m_s: 0.1, speed_m_s: 0.1}\n");
+  EXPECT_NE(e.find("duplicate key 'gantry.speed_m_s'"), std::string::npos) << e;
+  // Equal leaf names in different sections are different keys.
+  EXPECT_EQ(error_of(s, "gantry:\n  speed_m_s: 0.1\nworkspace_m: [0.5, 0.5]\n"), "");
+}
+
+// A section given twice with different keys (as the shipped bridge configs do) reads every value.
+TEST(Config, SectionGivenTwiceReadsBothHalves) {
+  const Schema s = make_schema();
+  const Config c = Config::load_string(
+      s, "gantry:\n  speed_m_s: 0.2\nfilter:\n  particles: 100\ngantry:\n  home_on_start: false\n");
+  EXPECT_DOUBLE_EQ(c.get_double("gantry.speed_m_s"), 0.2);
+  EXPECT_FALSE(c.get_bool("gantry.home_on_start"));
+  EXPECT_EQ(c.get_int("filter.particles"), 100);
+}
+
+// --print-config output is a valid config: each section once even when its keys are declared
+// apart (here gantry.speed_m_s, then filter, then gantry.home_on_start).
+TEST(Config, ToYamlGivesEachSectionOnce) {
+  const std::string text = make_schema().to_yaml();
+  std::size_t n = 0;
+  for (std::size_t at = text.find("\ngantry:"); at != std::string::npos; at = text.find("\ngantry:", at + 1)) ++n;
+  if (text.rfind("gantry:", 0) == 0) ++n;
+  EXPECT_EQ(n, 1u) << text;
+}
+
+TEST(Config, DuplicateKeyInAFileNamesThePath) {
+  const std::string path = ::testing::TempDir() + "/ipt_config_dup_test.yaml";
+  {
+    std::ofstream f(path);
+    f << "# comment line\nfilter:\n  particles: 100\n  particles: 200\n";
+  }
+  try {
+    Config::load_file(make_schema(), path);
+    ADD_FAILURE() << "a duplicate key was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": line 4: duplicate key 'filter.particles' (first given at line 3)"),
+              std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
 }
 
 TEST(Config, ToYamlRoundTripsToDefaults) {

@@ -230,38 +230,51 @@ const ParamSpec* Schema::find(const std::string& key) const {
 }
 
 std::string Schema::to_yaml() const {
-  // Emit nested maps in declaration order, a comment above each key.
-  std::ostringstream os;
-  std::vector<std::string> open;  // current section path
+  // Nested maps, each section once (where its first key was declared: a section whose keys are
+  // declared apart is still one map, as the loader refuses a repeated key), keys in declaration
+  // order, a comment above each key.
+  struct Section {
+    std::vector<std::pair<std::string, const ParamSpec*>> items;  // name, spec (null: subsection)
+    std::map<std::string, Section> children;
+  };
+  Section root;
   for (const auto& p : params_) {
     std::vector<std::string> parts;
     std::stringstream ss(p.key);
     for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
-    std::size_t common = 0;
-    while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) {
-      ++common;
+    Section* sec = &root;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      if (sec->children.count(parts[i]) == 0) sec->items.emplace_back(parts[i], nullptr);
+      sec = &sec->children[parts[i]];
     }
-    open.resize(common);
-    for (std::size_t i = common; i + 1 < parts.size(); ++i) {
-      os << std::string(2 * i, ' ') << parts[i] << ":\n";
-      open.push_back(parts[i]);
-    }
-    std::string indent(2 * (parts.size() - 1), ' ');
-    std::string info = p.description;
-    if (!p.unit.empty()) info += " [" + p.unit + "]";
-    if (p.type == ParamType::kDouble || p.type == ParamType::kInt ||
-        p.type == ParamType::kDoubleList) {
-      info += " range " + range_text(p);
-    }
-    if (!p.choices.empty()) {
-      std::string list;
-      for (const auto& c : p.choices) list += (list.empty() ? "" : " | ") + c;
-      info += " (one of " + list + ")";
-    }
-    if (p.advanced) info += " (advanced)";
-    os << indent << "# " << info << "\n";
-    os << indent << parts.back() << ": " << value_text(p.default_value) << "\n";
+    sec->items.emplace_back(parts.back(), &p);
   }
+  std::ostringstream os;
+  std::function<void(const Section&, std::size_t)> emit = [&](const Section& sec, std::size_t depth) {
+    const std::string indent(2 * depth, ' ');
+    for (const auto& [name, spec] : sec.items) {
+      if (spec == nullptr) {
+        os << indent << name << ":\n";
+        emit(sec.children.at(name), depth + 1);
+        continue;
+      }
+      std::string info = spec->description;
+      if (!spec->unit.empty()) info += " [" + spec->unit + "]";
+      if (spec->type == ParamType::kDouble || spec->type == ParamType::kInt ||
+          spec->type == ParamType::kDoubleList) {
+        info += " range " + range_text(*spec);
+      }
+      if (!spec->choices.empty()) {
+        std::string list;
+        for (const auto& c : spec->choices) list += (list.empty() ? "" : " | ") + c;
+        info += " (one of " + list + ")";
+      }
+      if (spec->advanced) info += " (advanced)";
+      os << indent << "# " << info << "\n";
+      os << indent << name << ": " << value_text(spec->default_value) << "\n";
+    }
+  };
+  emit(root, 0);
   return os.str();
 }
 
@@ -285,12 +298,25 @@ Config Config::load_string(const Schema& schema, const std::string& yaml_text,
   if (!root || root.IsNull()) return c;  // empty file: all defaults
   if (!root.IsMap()) throw ConfigError(origin + ": expected a map of keys at the top level");
 
+  std::map<std::string, int> seen;  // dotted key -> 1-based line where it was given (0: unknown)
   std::function<void(const YAML::Node&, const std::string&)> walk =
       [&](const YAML::Node& node, const std::string& prefix) {
         for (const auto& kv : node) {
           const std::string name = kv.first.as<std::string>();
           const std::string key = prefix.empty() ? name : prefix + "." + name;
+          const YAML::Mark mark = kv.first.Mark();
+          const int line = mark.is_null() ? 0 : mark.line + 1;
           if (const ParamSpec* spec = schema.find(key)) {
+            // yaml-cpp keeps both pairs of a repeated key and this walk would let the last one
+            // win: a key given twice is refused, naming both lines, also when it sits in two
+            // copies of its section. (A section given twice with different keys is one section:
+            // every value in it is read, none is overridden.)
+            const auto [first, inserted] = seen.emplace(key, line);
+            if (!inserted) {
+              const auto at = [](int l) { return l > 0 ? "line " + std::to_string(l) : std::string("an earlier line"); };
+              throw ConfigError(origin + ": " + at(line) + ": duplicate key '" + key + "' (first given at " +
+                                at(first->second) + "): each key may appear once");
+            }
             c.values_[key] = parse_value(origin, *spec, kv.second);
             c.set_[key] = true;
             continue;

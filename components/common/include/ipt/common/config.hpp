@@ -2,8 +2,9 @@
 //
 // A Schema declares parameters under dotted keys that map to nested YAML maps
 // (`gantry.speed_m_s` <-> `gantry: {speed_m_s: 0.03}`). Config::load_file validates a YAML file
-// against it: unknown keys, wrong types and out-of-range values are rejected with a ConfigError
-// naming the key, the value and what was expected. Invalid config is never quietly repaired.
+// against it: unknown keys, a key given twice (naming both lines; yaml-cpp would let the last
+// win), wrong types and out-of-range values are rejected with a ConfigError naming the key, the
+// value and what was expected. A section given twice with different keys reads as one. Invalid config is never quietly repaired.
 #pragma once
 
 #include <cstdint>
