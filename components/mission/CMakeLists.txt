@@ -9,4 +9,5 @@ add_library(ipt_mission_node STATIC src/mission_node.cpp)
 target_link_libraries(ipt_mission_node PUBLIC ipt_mission_machine ipt_dds)
 
 ipt_executable(mission SOURCES apps/mission_main.cpp LIBS ipt_mission_node)
-ipt_executable(missionctl SOURCES apps/missionctl_main.cpp LIBS ipt_dds nlohmann_json::nlohmann_json)
+# missionctl checks its options with the mission's own bounds (ipt/mission/command_check.hpp).
+ipt_executable(missionctl SOURCES apps/missionctl_main.cpp LIBS ipt_dds ipt_mission_machine nlohmann_json::nlohmann_json)

@@ -4,7 +4,7 @@
 vehicle_id: "vehicle-1"
 # Node a command without node_id is for
 node_id: "node-1"
-# Energy to deliver when the command gives 0 [J] range [0, 1e+07] J
+# Energy to deliver when the command gives 0 [J] range [0, 100000] J
 target_energy_j: 30
 # Default h prior for the estimator (0,0 = the estimator's own) [m] range [0, 0.5] m
 # The simulated rig's coil spacing is known (the sensor twin's plant.distal_m): a 2D filter at h.

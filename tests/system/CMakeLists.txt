@@ -20,3 +20,6 @@ ipt_system_test(system_launch_supervision launch_supervision_test.sh 67 60)
 ipt_system_test(system_run_sim_mission run_sim_mission_test.sh 68 240)
 ipt_system_test(system_characterize characterize_test.sh 69 200)
 ipt_system_test(system_mission_sim_on_move mission_sim_on_move_test.sh 61 150)
+# ipt-missionctl's option bounds (64), duplicate config keys and over-long ids (78), and its
+# bounded, logged wait for a late ipt-mission (0) or none (69).
+ipt_system_test(system_missionctl_checks missionctl_checks_test.sh 70 120)

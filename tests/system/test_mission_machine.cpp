@@ -2,7 +2,9 @@
 // energy and ends DONE; every fault ends FAILED with a text naming it; ABORT and duplicates.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <memory>
 
 #include "ipt/mission/mission_machine.hpp"
@@ -175,6 +177,76 @@ TEST_F(MissionTest, DuplicateCommandIgnoredAndAbortStopsEverything) {
   EXPECT_EQ(m->phase(), Phase::kAborted);
   EXPECT_EQ(out.cancels.size(), 1u);
   EXPECT_EQ(out.stops.size(), 1u);
+}
+
+// Issue 12: -1 and NaN became the config's 30 J silently, 1e308 charged until the timeout, an
+// unknown kind ran as a recharge. Each is refused under the command's own id: FAILED at once,
+// result "rejected", the field, value and bound in error_text, and nothing sent to any peer.
+TEST_F(MissionTest, CommandsOutOfBoundsAreRejectedNamingTheField) {
+  gantry();
+  tx();
+  struct Case {
+    double energy, dmin, dmax;
+    CommandKind kind;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {-1.0, 0, 0, CommandKind::kRecharge, "target_energy_j = -1: expected 0 (the mission's default) or a finite value in (0, 100000] J"},
+      {std::nan(""), 0, 0, CommandKind::kRecharge, "target_energy_j = nan"},
+      {1e308, 0, 0, CommandKind::kCharge, "target_energy_j = 1e+308"},
+      {std::numeric_limits<double>::infinity(), 0, 0, CommandKind::kAlign, "target_energy_j = inf"},
+      {20.0, 0.3, 0.1, CommandKind::kRecharge, "distal_min_m/distal_max_m = 0.3, 0.1: expected min <= max"},
+      {20.0, 0.1, std::nan(""), CommandKind::kRecharge, "distal_min_m/distal_max_m = 0.1, nan: expected finite values in [0, 0.5] m"},
+      {20.0, 0, 0, CommandKind::kUnknown, "kind: not one of"},
+  };
+  std::uint64_t id = 100;
+  for (const Case& k : cases) {
+    Command c;
+    c.command_id = ++id;
+    c.kind = k.kind;
+    c.target_energy_j = k.energy;
+    c.distal_min_m = k.dmin;
+    c.distal_max_m = k.dmax;
+    const std::size_t published = out.statuses.size();
+    m->on_command(c, t);
+    ASSERT_GT(out.statuses.size(), published) << "the refusal is published at once";
+    const Status& s = out.statuses.back();
+    EXPECT_EQ(s.command_id, id);
+    EXPECT_EQ(s.phase, Phase::kFailed);
+    EXPECT_EQ(s.result, "rejected");
+    EXPECT_NE(s.error_text.find(std::string("command refused: ") + k.expect), std::string::npos) << s.error_text;
+    EXPECT_EQ(s.target_energy_j, 0.0) << "no energy target is made up";
+  }
+  EXPECT_TRUE(out.starts.empty()) << "no estimator run was started";
+  EXPECT_TRUE(out.stops.empty());
+  // 0 still means the config's target, and a valid command runs after the refusals.
+  Command ok;
+  ok.command_id = ++id;
+  ok.kind = CommandKind::kCharge;
+  m->on_command(ok, t);
+  EXPECT_EQ(m->phase(), Phase::kCharging);
+  EXPECT_DOUBLE_EQ(m->status().target_energy_j, 10.0);
+  // While a mission runs, a bad command is refused and the running mission is untouched.
+  const auto running = m->status().mission_id;
+  Command bad;
+  bad.command_id = ++id;
+  bad.kind = CommandKind::kRecharge;
+  bad.target_energy_j = -1;
+  m->on_command(bad, t);
+  EXPECT_EQ(m->phase(), Phase::kCharging);
+  EXPECT_EQ(m->status().mission_id, running);
+  // The largest allowed target is taken as given.
+  Command abort;
+  abort.command_id = ++id;
+  abort.kind = CommandKind::kAbort;
+  m->on_command(abort, t);
+  Command big;
+  big.command_id = ++id;
+  big.kind = CommandKind::kCharge;
+  big.target_energy_j = 1e5;
+  m->on_command(big, t);
+  EXPECT_EQ(m->phase(), Phase::kCharging);
+  EXPECT_DOUBLE_EQ(m->status().target_energy_j, 1e5);
 }
 
 TEST_F(MissionTest, NewMissionAfterAFailureStartsAfresh) {

@@ -1,9 +1,13 @@
 // ipt-missionctl: operator tool. Sends one MissionCommand to ipt-mission and follows MissionStatus
 // until a final phase (DONE, FAILED, ABORTED) or a timeout, printing progress and a summary.
-//   ipt-missionctl [--domain N] recharge [--energy J] [--truth X,Y] [--count N] [--timeout S]
+//   ipt-missionctl [--domain N] [--wait-peer-s S] recharge [--energy J] [--truth X,Y] [--count N] [--timeout S]
 //   ipt-missionctl align | charge | characterize --output FILE | abort | status
 // The summary ends with one machine-readable line per mission: RESULT {json}.
-// Exit: 0 every mission DONE; 1 a mission FAILED or ABORTED; 2 timed out; 69 ipt-mission not found.
+// Every option is range-checked before anything is sent (ipt/mission/command_check.hpp; ids and
+// paths against their IDL bounds): a bad one is a usage error naming the option and the bound.
+// ipt-mission is waited for up to --wait-peer-s (config wait_peer_s), with a log line every 5 s.
+// Exit: 0 every mission DONE; 1 a mission FAILED or ABORTED (or refused by ipt-mission); 2 timed
+// out; 64 bad option; 69 ipt-mission not found within --wait-peer-s; 78 bad config.
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -12,12 +16,16 @@
 #include <cstdio>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
+#include <type_traits>
+#include <utility>
 
 #include "ipt/common/cli.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 #include "ipt/dds/dds.hpp"
+#include "ipt/mission/command_check.hpp"
 #include "missionPubSubTypes.h"
 
 namespace {
@@ -82,6 +90,60 @@ class Follower {
   std::optional<msg::MissionStatus> latest_;
   dds::Reader<msg::MissionStatusPubSubType> reader_;
 };
+
+// The IDL bounds of MissionCommand's strings (idl/mission.idl), from the generated type.
+template <class F>
+using BoundOf = std::decay_t<F>;
+constexpr std::size_t kIdBound = BoundOf<decltype(std::declval<msg::MissionCommand&>().node_id())>::max_size;
+constexpr std::size_t kVehicleIdBound =
+    BoundOf<decltype(std::declval<msg::MissionCommand&>().vehicle_id())>::max_size;
+constexpr std::size_t kOutputPathBound =
+    BoundOf<decltype(std::declval<msg::MissionCommand&>().output_path())>::max_size;
+
+// A number as CLI11 would read it, or nullopt when the text is not one number.
+std::optional<double> number_of(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+// CLI11 validators: CLI11's own Range lets NaN through (every comparison with it is false).
+CLI::Validator finite_in(double lo, double hi, const std::string& unit, bool lo_open = false,
+                         const std::string& note = "") {
+  const std::string range = std::string(lo_open ? "(" : "[") + ipt::mission::number_text(lo) + ", " +
+                            ipt::mission::number_text(hi) + "] " + unit + note;
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const std::optional<double> v = number_of(text);
+        if (v && std::isfinite(*v) && (lo_open ? *v > lo : *v >= lo) && *v <= hi) return "";
+        return "'" + text + "': expected a finite number in " + range;
+      },
+      "NUM in " + range);
+}
+
+CLI::Validator energy_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const std::optional<double> v = number_of(text);
+        if (v && ipt::mission::target_energy_ok(*v)) return "";
+        return "'" + text + "': " + ipt::mission::target_energy_expected();
+      },
+      "J");
+}
+
+CLI::Validator length_check(std::size_t bound, const std::string& what) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        if (!text.empty() && text.size() <= bound) return "";
+        return "'" + text + "' has " + std::to_string(text.size()) + " characters: expected 1.." +
+               std::to_string(bound) + " (the IDL bound of MissionCommand." + what + ")";
+      },
+      "1.." + std::to_string(bound) + " chars");
+}
 
 bool wait_until(const std::function<bool()>& pred, double timeout_s) {
   const double end = ipt::time::monotonic_s() + timeout_s;
@@ -241,11 +303,15 @@ int main(int argc, char** argv) {
   schema.add_string("vehicle_id", "vehicle-1", "Vehicle whose ipt-mission receives the command");
   schema.add_string("node_id", "node-1", "Node to recharge when --node is not given");
   schema.add_double("timeout_s", 180.0, 1.0, 86400.0, "s", "Give up (and send ABORT) when no final phase arrives within this");
-  schema.add_double("find_mission_s", 20.0, 0.5, 600.0, "s", "Wait this long for ipt-mission to appear");
+  schema.add_double("wait_peer_s", 60.0, 0.5, 3600.0, "s",
+                    "Wait this long for ipt-mission to appear (a log line every 5 s), then exit 69; --wait-peer-s overrides");
   ipt::cli::Program prog("ipt-missionctl", "Send a MissionCommand and follow MissionStatus until a final phase", &schema);
   auto& app = prog.app();
   app.require_subcommand(1);
   Options o;
+  double wait_peer_s = 0.0;  // 0: config wait_peer_s
+  app.add_option("--wait-peer-s", wait_peer_s, "Seconds to wait for ipt-mission (default: config wait_peer_s, 60 s)")
+      ->check(finite_in(0.5, 3600.0, "s"));
   std::map<std::string, msg::MissionCommandKind> kinds{{"recharge", msg::MISSION_RECHARGE},
                                                        {"align", msg::MISSION_ALIGN},
                                                        {"charge", msg::MISSION_CHARGE},
@@ -253,28 +319,77 @@ int main(int argc, char** argv) {
                                                        {"abort", msg::MISSION_ABORT}};
   for (const char* name : {"recharge", "align", "charge", "characterize", "abort"}) {
     auto* sub = app.add_subcommand(name, std::string("Send MISSION_") + name + " and follow it");
-    sub->add_option("--node", o.node, "Node id (default: config node_id)");
-    sub->add_option("--timeout", o.timeout_s, "Seconds to wait for a final phase (default: config timeout_s)");
+    sub->add_option("--node", o.node, "Node id (default: config node_id)")->check(length_check(kIdBound, "node_id"));
+    sub->add_option("--timeout", o.timeout_s, "Seconds to wait for a final phase (default: config timeout_s)")
+        ->check(finite_in(1.0, 86400.0, "s"));
     if (std::string(name) == "abort") continue;
-    sub->add_option("--energy", o.energy_j, "Target energy, J (0 = the mission's default)");
-    sub->add_option("--distal", o.distal, "h prior MIN,MAX in m (equal = known h)")->delimiter(',')->expected(2);
-    sub->add_option("--truth", o.truth, "Hidden receiver X,Y in m (sim): the summary reports the final error")->delimiter(',')->expected(2);
+    sub->add_option("--energy", o.energy_j, "Target energy, J (0 = the mission's default)")->check(energy_check());
+    sub->add_option("--distal", o.distal, "h prior MIN,MAX in m (equal = known h)")
+        ->delimiter(',')
+        ->expected(2)
+        ->check(finite_in(0.0, ipt::mission::kMaxDistalM, "m"));
+    sub->add_option("--truth", o.truth, "Hidden receiver X,Y in m (sim): the summary reports the final error")
+        ->delimiter(',')
+        ->expected(2)
+        ->check(finite_in(-10.0, 10.0, "m"));
     sub->add_option("--count", o.count, "Missions in a row")->check(CLI::Range(1, 1000));
-    sub->add_option("--sim-speed", o.sim_speed_m_s, "Simulated gantry speed, m/s: the summary rescales travel to --real-speed");
-    sub->add_option("--real-speed", o.real_speed_m_s, "Real gantry speed, m/s (default 0.03)");
+    sub->add_option("--sim-speed", o.sim_speed_m_s, "Simulated gantry speed, m/s: the summary rescales travel to --real-speed")
+        ->check(finite_in(0.0, 10.0, "m/s", false, " (0 = no rescaling)"));
+    sub->add_option("--real-speed", o.real_speed_m_s, "Real gantry speed, m/s (default 0.03)")
+        ->check(finite_in(0.0, 10.0, "m/s", true));
     sub->add_flag("--quiet", o.quiet, "Only the summary");
-    if (std::string(name) == "characterize") sub->add_option("--output", o.output, "Model file ipt-mission writes");
+    if (std::string(name) == "characterize") {
+      sub->add_option("--output", o.output, "Model file ipt-mission writes")
+          ->check(length_check(kOutputPathBound, "output_path"));
+    }
   }
   app.add_subcommand("status", "Print the current MissionStatus and exit");
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
+    // The config's ids go into the same bounded strings: too long is a config error (78).
+    for (const auto& [key, bound] : {std::pair<const char*, std::size_t>{"vehicle_id", kVehicleIdBound},
+                                     std::pair<const char*, std::size_t>{"node_id", kIdBound}}) {
+      const std::string& v = ctx.config.get_string(key);
+      if (v.empty() || v.size() > bound) {
+        throw ipt::config::ConfigError(ctx.config.origin() + ": key '" + key + "' = '" + v + "': expected 1.." +
+                                       std::to_string(bound) + " characters (the IDL bound of MissionCommand." +
+                                       key + ")");
+      }
+    }
+    if (o.distal.size() == 2) {
+      if (const std::string e = ipt::mission::distal_error(o.distal[0], o.distal[1], "--distal"); !e.empty()) {
+        std::fprintf(stderr, "ipt-missionctl: %s\nRun with --help for usage.\n", e.c_str());
+        return ipt::cli::kExitUsage;
+      }
+    }
     ipt::shutdown::install_handlers();
     ipt::dds::Participant participant(ctx.options.profiles_path, ctx.options.domain_id, "ipt-missionctl", ctx.options.qos_set);
-    Follower f(participant, ctx.config.get_string("vehicle_id"));
-    const double find_s = ctx.config.get_double("find_mission_s");
-    if (!wait_until([&] { return f.latest().has_value() && f.writer().matched() > 0; }, find_s)) {
-      std::fprintf(stderr, "ipt-missionctl: no ipt-mission for vehicle %s on domain %d within %.0f s\n",
-                   ctx.config.get_string("vehicle_id").c_str(), ctx.options.domain_id, find_s);
-      return 69;
+    const std::string vehicle = ctx.config.get_string("vehicle_id");
+    Follower f(participant, vehicle);
+    // Discovery on a loaded machine can take tens of seconds: wait up to the bound, saying so
+    // every 5 s, and only then give up.
+    const double wait_s = wait_peer_s > 0 ? wait_peer_s : ctx.config.get_double("wait_peer_s");
+    const double log_every_s = 5.0;
+    const double w0 = ipt::time::monotonic_s();
+    auto found = [&] { return f.latest().has_value() && f.writer().matched() > 0; };
+    for (int attempt = 1; !found(); ++attempt) {
+      const double waited = ipt::time::monotonic_s() - w0;
+      if (waited >= wait_s || ipt::shutdown::requested()) {
+        std::fprintf(stderr,
+                     "ipt-missionctl: no ipt-mission for vehicle %s on domain %d within %.0f s (%d attempts; "
+                     "--wait-peer-s / wait_peer_s): is it running, on this domain and QoS set?\n",
+                     vehicle.c_str(), ctx.options.domain_id, wait_s, attempt - 1);
+        return 69;
+      }
+      if (attempt > 1) {
+        spdlog::warn("waiting for ipt-mission (vehicle {}) on domain {} (attempt {}, {:.0f} s of {:.0f} s): {}", vehicle,
+                     ctx.options.domain_id, attempt, waited, wait_s,
+                     f.writer().matched() > 0 ? "its command reader matched, no MissionStatus yet"
+                                              : "no MissionCommand reader matched yet");
+      }
+      wait_until(found, std::min(log_every_s, wait_s - waited));
+    }
+    if (ipt::time::monotonic_s() - w0 > log_every_s) {
+      spdlog::warn("ipt-mission found after {:.1f} s", ipt::time::monotonic_s() - w0);
     }
     const std::string sub = app.get_subcommands().front()->get_name();
     if (sub == "status") {

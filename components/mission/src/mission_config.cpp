@@ -1,5 +1,7 @@
 #include "ipt/mission/mission_config.hpp"
 
+#include "ipt/mission/command_check.hpp"
+
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -14,7 +16,7 @@ config::Schema mission_schema() {
   config::Schema s;
   s.add_string("vehicle_id", "vehicle-1", "Vehicle this mission controller runs on (@key of its topics)");
   s.add_string("node_id", "node-1", "Node a command without node_id is for");
-  s.add_double("target_energy_j", 30.0, 0.0, 1e7, "J", "Energy to deliver when the command gives 0");
+  s.add_double("target_energy_j", 30.0, 0.0, kMaxTargetEnergyJ, "J", "Energy to deliver when the command gives 0");
   s.add_double("distal_min_m", 0.0, 0.0, 0.5, "m", "Default h prior for the estimator (0,0 = the estimator's own)");
   s.add_double("distal_max_m", 0.0, 0.0, 0.5, "m", "Upper end of the default h prior");
   s.add_int("seed", 1, 0, 2147483647, "", "Estimator seed of the first mission; mission k of this process uses seed + k - 1");

@@ -1,5 +1,7 @@
 #include "ipt/mission/mission_machine.hpp"
 
+#include "ipt/mission/command_check.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -52,6 +54,14 @@ void MissionMachine::on_command(const Command& c, double now_s) {
     finish(Phase::kAborted, "aborted", "", now_s);
     return;
   }
+  if (const std::string why = command_error(c); !why.empty()) {
+    if (running()) {
+      spdlog::error("command {} refused ({}); mission {} goes on", c.command_id, why, status_.mission_id);
+      return;
+    }
+    reject(c, why, now_s);
+    return;
+  }
   if (running()) {
     spdlog::warn("command {} refused: mission {} is {}", c.command_id, status_.mission_id, to_string(status_.phase));
     return;
@@ -74,8 +84,29 @@ void MissionMachine::on_command(const Command& c, double now_s) {
       check_peers(now_s);
       break;
     case CommandKind::kAbort:
+    case CommandKind::kUnknown:
       break;
   }
+  publish(now_s);
+}
+
+void MissionMachine::reject(const Command& c, const std::string& why, double now_s) {
+  // A mission that ends where it starts: the operator sees which field was wrong under the
+  // command's own id, and nothing was sent to the gantry, estimator or sensor.
+  Status s;
+  s.mission_id = static_cast<std::uint64_t>(wall_ns_());
+  s.command_id = c.command_id;
+  s.node_id = c.node_id.empty() ? cfg_.node_id : c.node_id;
+  s.phase = Phase::kFailed;
+  s.started_ns = s.ended_ns = static_cast<std::int64_t>(s.mission_id);
+  s.gantry_pose = status_.gantry_pose;
+  s.result = "rejected";
+  s.error_text = ("command refused: " + why).substr(0, 255);
+  status_ = s;
+  step_ = Step::kNone;
+  started_s_ = phase_started_s_ = now_s;
+  spdlog::error("command {} refused: {}", c.command_id, why);
+  changed();
   publish(now_s);
 }
 

@@ -7,6 +7,8 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <type_traits>
+#include <utility>
 
 #include "alignmentPubSubTypes.h"
 #include "gantryPubSubTypes.h"
@@ -169,14 +171,30 @@ CommandKind from_msg(msg::MissionCommandKind k) {
     case msg::MISSION_ALIGN: return CommandKind::kAlign;
     case msg::MISSION_CHARGE: return CommandKind::kCharge;
     case msg::MISSION_CHARACTERIZE: return CommandKind::kCharacterize;
+    case msg::MISSION_RECHARGE: return CommandKind::kRecharge;
     case msg::MISSION_ABORT: return CommandKind::kAbort;
-    default: return CommandKind::kRecharge;
+    default: return CommandKind::kUnknown;
+  }
+}
+
+// The ids go onto bounded IDL strings (idl/mission.idl: string<32>): one that does not fit is a
+// config error, never cut to the bound.
+void check_id_length(const config::Config& cfg, const std::string& key, std::size_t bound) {
+  const std::string& v = cfg.get_string(key);
+  if (v.empty() || v.size() > bound) {
+    throw config::ConfigError(cfg.origin() + ": key '" + key + "' = '" + v + "': expected 1.." +
+                              std::to_string(bound) + " characters (" + std::to_string(v.size()) +
+                              " given; the IDL bound of MissionStatus." + key + ")");
   }
 }
 
 }  // namespace
 
 int run_mission_node(const cli::StandardOptions& options, const config::Config& cfg) {
+  using VehicleIdField = std::decay_t<decltype(std::declval<msg::MissionStatus&>().vehicle_id())>;
+  using NodeIdField = std::decay_t<decltype(std::declval<msg::MissionStatus&>().node_id())>;
+  check_id_length(cfg, "vehicle_id", VehicleIdField::max_size);
+  check_id_length(cfg, "node_id", NodeIdField::max_size);
   const MissionConfig mcfg = mission_config_from(cfg);
   ModelHooks hooks = make_model_hooks(cfg);
   const std::string vehicle = cfg.get_string("vehicle_id");

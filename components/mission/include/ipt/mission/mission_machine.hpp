@@ -26,7 +26,10 @@
 // a move REFUSED/FAILED, sensor silent (no TransmitterSample for faults.sensor_silent_s),
 // estimator FAILED or silent, peers never seen at start, phase timeouts.
 // A command_id seen before is a duplicate and ignored; a new mission while one runs is refused
-// (logged) except ABORT.
+// (logged) except ABORT. A command out of its bounds (ipt/mission/command_check.hpp: energy NaN,
+// negative or above the maximum, a bad h prior, an unknown kind) is refused: when idle it ends
+// FAILED at once (result "rejected", error_text naming the field, the value and the bound), while
+// a mission runs it is logged and the running mission goes on.
 #pragma once
 
 #include <cstdint>
@@ -43,7 +46,8 @@ enum class Phase { kIdle, kAligning, kCharging, kCollecting, kCharacterizing, kD
 const char* to_string(Phase p);
 bool is_final(Phase p);
 
-enum class CommandKind { kRecharge, kAlign, kCharge, kCharacterize, kAbort };
+// kUnknown: a MissionCommandKind this build does not know (refused, never run as a recharge).
+enum class CommandKind { kRecharge, kAlign, kCharge, kCharacterize, kAbort, kUnknown };
 using GantryPhase = gantry::Phase;
 using CommandResult = gantry::CommandResult;
 enum class RunState { kIdle, kRunning, kConverged, kFailed, kCancelled };
@@ -221,6 +225,7 @@ class MissionMachine {
   enum class Step { kNone, kWaitPeers, kWaitAligned, kSweepMove, kSweepMeasure };
 
   void begin(const Command& c, Phase phase, double now_s);
+  void reject(const Command& c, const std::string& why, double now_s);
   void finish(Phase phase, const std::string& result, const std::string& error, double now_s);
   void fail(const std::string& why, double now_s) { finish(Phase::kFailed, "failed", why, now_s); }
   void publish(double now_s);
