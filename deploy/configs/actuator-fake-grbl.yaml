@@ -1,27 +1,45 @@
-# ipt-fake-grbl: a fake GRBL 1.1 controller on a pty, the hardware stand-in for ipt-actuator's grbl
+# ipt-fake-grbl: a fake GRBL 1.1h controller on a pty, the hardware stand-in for ipt-actuator's grbl
 # driver in tests and the simulated mission:
 #   ipt-fake-grbl --config deploy/configs/actuator-fake-grbl.yaml --link /tmp/ipt-grbl
-# Machine space is [0, max_travel] mm with home at (0, 0). Every key: ipt-fake-grbl --print-config.
+# It behaves like the firmware (gnea/grbl v1.1h): MPos 0 at power-up, machine space [-max_travel, 0]
+# after homing, no status reports while homing, Alarm at power-up with $22=1, critical ALARM:1.
+# The gantry is modelled physically: start_*_mm count from each axis' min-end limit switch.
+# Every key: ipt-fake-grbl --print-config.
 version: "1.1h"               # banner "Grbl <version> ['$' for help]" (default 1.1h)
-banner_delay_s: 0.1           # delay between a reset and its banner; s (default 0.1)
+boot_delay_s: 1.5             # power-up or DTR reset -> banner, an Uno's bootloader; s (default 1.5)
+banner_delay_s: 0.02          # soft reset 0x18 -> banner; s (default 0.02)
+dtr_reset_on_open: true       # opening the pty reboots the controller like an Arduino's DTR line (default true)
 time_scale: 10.0              # machine time runs this many times faster than the wall clock (default 1)
-max_travel_x_mm: 800.0        # $130; mm (default 800)
+max_travel_x_mm: 800.0        # $130, distance between the x limit switches; mm (default 800)
 max_travel_y_mm: 800.0        # $131; mm (default 800)
+max_travel_z_mm: 50.0         # $132 (GRBL homes Z first); mm (default 50)
 max_rate_x_mm_min: 3000.0     # $110, jogs faster are slowed to it; mm/min (default 3000)
 max_rate_y_mm_min: 3000.0     # $111; mm/min (default 3000)
 acceleration_mm_s2: 100.0     # $120/$121; mm/s^2 (default 100)
-homing_enabled: true          # $22: boot in Alarm until $H or $X (default true)
-soft_limits: true             # $20: jog beyond travel -> error:15; false: it runs into the limit -> ALARM:1 (default true)
-homing_duration_s: 1.0        # machine time of a $H cycle; s (default 1)
-start_x_mm: 400.0             # position at power-up; mm (default 400)
+homing_enabled: true          # $22: $H allowed, boot into Alarm at power-up (default true)
+soft_limits: true             # $20: jog outside [-max_travel, 0] -> error:15 (default true)
+hard_limits: true             # $21: a move onto a limit switch -> ALARM:1, critical until reset (default true)
+homing_dir_mask: 3            # $23: x and y home towards their min-end switches, so gantry home is near (0, 0) (default 0)
+force_set_origin: false       # build option HOMING_FORCE_SET_ORIGIN, [OPT:Z] in $I (default false)
+homing_feed_mm_min: 100.0     # $24, locate rate; mm/min (default 100)
+homing_seek_mm_min: 1500.0    # $25, search rate; mm/min (default 1500)
+homing_debounce_ms: 250       # $26; ms (default 250)
+homing_pulloff_mm: 2.0        # $27; mm (default 2)
+z_limit_switch: true          # a Z switch is wired; false: the Z-first homing cycle ends in ALARM:9 (default true)
+start_x_mm: 400.0             # physical x at launch, from the min-end switch; mm (default 400)
 start_y_mm: 400.0             # mm (default 400)
-report_wpos: false            # $10=0: report WPos + WCO instead of MPos (default false)
-fs_first: false               # FS before the position field in reports (field order must not matter) (default false)
+start_z_mm: 40.0              # mm (default 40)
+report_wpos: false            # $10 bit 0 clear: report WPos instead of MPos (default false)
+report_buffer: false          # $10 bit 1: report Bf (default false)
+report_inches: false          # $13: report inches (default false)
+wco_x_mm: 0.0                 # G54 x offset in EEPROM; mm (default 0)
+wco_y_mm: 0.0                 # G54 y offset in EEPROM; mm (default 0)
+fs_first: false               # test knob: FS before the position field (default false)
 jog_start_delay_s: 0.0        # a jog reports Idle this long after its ok before moving (planner latency); s (default 0)
 faults:
   error_on_jog: 0             # the Nth jog is answered error:<error_code>; 0 = never (default 0)
   error_code: 15              # (default 15: jog target exceeds machine travel)
   alarm_on_jog: 0             # the Nth jog raises ALARM:<alarm_code> half-way; 0 = never (default 0)
-  alarm_code: 1               # (default 1: hard limit)
+  alarm_code: 1               # 1 hard limit or 2 soft limit, both critical (default 1)
   drop_ok_on_jog: 0           # the Nth jog runs but its ok is lost; 0 = never (default 0)
   silent_after_s: -1.0        # stop answering anything after this wall time; s, -1 = never (default -1)

@@ -92,5 +92,5 @@ TEST(GrblProtocol, AlarmErrorBannerSettingJog) {
   EXPECT_EQ(s->first, 130);
   EXPECT_DOUBLE_EQ(s->second, 800.0);
   EXPECT_FALSE(g::parse_setting("$130=abc"));
-  EXPECT_EQ(g::jog_command(100.0, 250.5, 1800.0), "$J=G90 G21 X100.000 Y250.500 F1800");
+  EXPECT_EQ(g::jog_command(-100.0, -250.5, 1800.0), "$J=G53 G21 X-100.000 Y-250.500 F1800");
 }

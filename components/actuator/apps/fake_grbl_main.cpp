@@ -2,11 +2,15 @@
 //   ipt-fake-grbl --link /tmp/grbl0 [--path-file FILE] [--config fake.yaml]
 // The slave side of the pty is published as a symlink (--link) and/or written to a file
 // (--path-file); point ipt-actuator's grbl.port at it.
+// An Arduino-based GRBL resets when its port is opened (the USB-serial chip's DTR line pulses the
+// reset pin through a capacitor): with dtr_reset_on_open the fake watches the pty slave with inotify
+// and powers the controller up again (boot_delay_s, MPos 0) whenever someone opens it.
 #include <fcntl.h>
 #include <pty.h>
 #include <termios.h>
 #include <unistd.h>
 #include <poll.h>
+#include <sys/inotify.h>
 
 #include <spdlog/spdlog.h>
 
@@ -73,13 +77,34 @@ int main(int argc, char** argv) {
       fs::rename(tmp, path_file);
     }
     spdlog::info("ipt-fake-grbl: listening on {}{}", pty.path, link_path.empty() ? "" : " (link " + link_path + ")");
-    ipt::actuator::FakeGrbl grbl(ipt::actuator::fake_grbl_params(cfg));
+    const ipt::actuator::FakeGrblParams params = ipt::actuator::fake_grbl_params(cfg);
+    ipt::actuator::FakeGrbl grbl(params);
+    grbl.power_up(ipt::time::monotonic_s());
+    // Our own open of the slave happened before the watch: only other openers are seen.
+    int watch_fd = -1;
+    if (params.dtr_reset_on_open) {
+      watch_fd = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+      if (watch_fd < 0 || inotify_add_watch(watch_fd, pty.path.c_str(), IN_OPEN) < 0) {
+        throw std::runtime_error("dtr_reset_on_open: cannot watch " + pty.path + " with inotify: " + std::strerror(errno));
+      }
+    }
     std::string last_state;
     char buf[512];
     while (!ipt::shutdown::requested()) {
-      pollfd p{pty.master, POLLIN, 0};
-      ::poll(&p, 1, 5);
+      pollfd p[2] = {{pty.master, POLLIN, 0}, {watch_fd, POLLIN, 0}};
+      ::poll(p, watch_fd >= 0 ? 2 : 1, 5);
       const double now = ipt::time::monotonic_s();
+      if (watch_fd >= 0) {
+        alignas(inotify_event) char ev[1024];
+        bool opened = false;
+        while (::read(watch_fd, ev, sizeof ev) > 0) opened = true;
+        if (opened) {
+          spdlog::info("port opened: DTR reset, booting for {:.2f} s", params.boot_delay_s);
+          // Bytes already queued towards the host belong to the old boot; the new one starts clean.
+          tcflush(pty.master, TCIOFLUSH);
+          grbl.power_up(now);
+        }
+      }
       std::string in;
       while (true) {
         const ssize_t n = ::read(pty.master, buf, sizeof buf);
@@ -100,10 +125,12 @@ int main(int argc, char** argv) {
         }
       }
       if (grbl.state() != last_state) {
-        spdlog::info("state {} at ({:.3f}, {:.3f}) mm, jogs {}", grbl.state(), grbl.x_mm(), grbl.y_mm(), grbl.jogs());
+        spdlog::info("state {} at MPos ({:.3f}, {:.3f}) mm, physical ({:.3f}, {:.3f}) mm, jogs {}", grbl.state(),
+                     grbl.x_mm(), grbl.y_mm(), grbl.physical_x_mm(), grbl.physical_y_mm(), grbl.jogs());
         last_state = grbl.state();
       }
     }
+    if (watch_fd >= 0) close(watch_fd);
     if (!link_path.empty()) {
       std::error_code ec;
       fs::remove(link_path, ec);

@@ -33,15 +33,18 @@ config::Schema actuator_schema() {
   s.add_int("sim.failure.lose_position_at_move", 0, 0, 1000000, "", "sim failure knob: after the Nth move the position is lost -> UNKNOWN until HOME (0 = never)");
   s.add_string("grbl.port", "/dev/ttyUSB0", "grbl: serial device (tty or the fake's pty symlink)");
   s.add_int("grbl.baud", 115200, 9600, 230400, "baud", "grbl: serial speed (ignored by a pty)");
-  s.add_bool("grbl.reset_on_connect", true, "grbl: flush input and soft-reset (0x18) after opening to get a fresh banner");
-  s.add_string("grbl.startup", "unlock", "grbl: after the banner, home ($H) or unlock ($X, trusting MPos) or neither", {"home", "unlock", "none"});
+  s.add_bool("grbl.reset_on_connect", true, "grbl: no banner within boot_wait_s of opening (board without DTR reset): soft-reset (0x18) for one");
+  s.add_double("grbl.boot_wait_s", 2.5, 0.0, 30.0, "s", "grbl: after opening, wait this long for the banner of the reboot that opening an Arduino's port (DTR) causes");
+  s.add_string("grbl.startup", "home", "grbl: after the banner, home ($H, needs $22=1) or unlock ($X) or neither; unlock/none leave the position unknown (MPos is 0 after every power-up) unless unlock_x_m/unlock_y_m state it", {"home", "unlock", "none"});
+  s.add_double("grbl.unlock_x_m", -1.0, -1.0, 5.0, "m", "grbl: startup unlock/none: the gantry's x as the operator measured it (-1 = unknown: MOVE_TO refused until HOME); needs $20=0");
+  s.add_double("grbl.unlock_y_m", -1.0, -1.0, 5.0, "m", "grbl: startup unlock/none: the gantry's y (-1 = unknown)");
   s.add_double("grbl.banner_timeout_s", 5.0, 0.1, 60.0, "s", "grbl: no banner within this -> FAULT");
   s.add_double("grbl.reply_timeout_s", 2.0, 0.05, 60.0, "s", "grbl: a line without ok/error within this is a lost reply -> FAULT");
-  s.add_double("grbl.homing_timeout_s", 60.0, 1.0, 600.0, "s", "grbl: $H without ok within this -> FAULT");
+  s.add_double("grbl.homing_timeout_s", 60.0, 1.0, 600.0, "s", "grbl: $H without ok within this -> FAULT (raised to GRBL's own worst case from $130-$132, $24-$27)");
   s.add_double("grbl.status_period_s", 0.2, 0.02, 2.0, "s", "grbl: period of the '?' status poll (5 Hz)").advanced();
   s.add_double("grbl.status_timeout_s", 1.0, 0.05, 10.0, "s", "grbl: an unanswered '?' older than this is a lost link -> FAULT").advanced();
   s.add_double("grbl.reconnect_period_s", 1.0, 0.0, 60.0, "s", "grbl: port missing or hung up -> FAULT, then try to open it again this often (0 = never)").advanced();
-  s.add_bool("grbl.verify_settings", true, "grbl: read $$ and require $130/$131 >= workspace and $110/$111 >= max speed");
+  s.add_bool("grbl.verify_settings", true, "grbl: require $130/$131 >= workspace and $110/$111 >= max speed ($$ is always read: $13, $20, $22, $23, $130/$131 set the frame)");
   return s;
 }
 
@@ -67,6 +70,18 @@ std::unique_ptr<GantryDriver> make_driver(const config::Config& cfg) {
     g.baud = static_cast<int>(cfg.get_int("grbl.baud"));
     g.reset_on_connect = cfg.get_bool("grbl.reset_on_connect");
     g.startup = cfg.get_string("grbl.startup");
+    g.boot_wait_s = cfg.get_double("grbl.boot_wait_s");
+    g.unlock_x_m = cfg.get_double("grbl.unlock_x_m");
+    g.unlock_y_m = cfg.get_double("grbl.unlock_y_m");
+    if ((g.unlock_x_m >= 0) != (g.unlock_y_m >= 0)) {
+      throw config::ConfigError("grbl.unlock_x_m and grbl.unlock_y_m: state both or neither (-1 = unknown)");
+    }
+    if (g.startup == "home" && g.unlock_x_m >= 0) {
+      throw config::ConfigError("grbl.unlock_x_m/unlock_y_m are for startup unlock or none; with startup home the homing cycle sets the position");
+    }
+    if (g.unlock_x_m > cfg.get_double("workspace.x_m") || g.unlock_y_m > cfg.get_double("workspace.y_m")) {
+      throw config::ConfigError("grbl.unlock_x_m/unlock_y_m lie outside the workspace");
+    }
     g.banner_timeout_s = cfg.get_double("grbl.banner_timeout_s");
     g.reply_timeout_s = cfg.get_double("grbl.reply_timeout_s");
     g.homing_timeout_s = cfg.get_double("grbl.homing_timeout_s");

@@ -271,8 +271,8 @@ bool GantryController::update(double now_s) {
         }
       } else {
         status_.phase = Phase::kSettled;
-        if (before.phase == Phase::kFault || before.phase == Phase::kUnknown) {
-          status_.fault_code = 0;  // recovered (reconnect, unlock): the old fault no longer holds
+        if (before.phase == Phase::kFault || before.phase == Phase::kUnknown || before.phase == Phase::kHoming) {
+          status_.fault_code = 0;  // recovered (reconnect, unlock, homed): the old fault no longer holds
           status_.fault_text.clear();
         }
       }

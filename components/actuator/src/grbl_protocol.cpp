@@ -210,7 +210,7 @@ std::optional<std::pair<int, double>> parse_setting(std::string_view raw) {
 
 std::string jog_command(double x_mm, double y_mm, double feed_mm_min) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "$J=G90 G21 X%.3f Y%.3f F%.0f", x_mm, y_mm, feed_mm_min);
+  std::snprintf(buf, sizeof buf, "$J=G53 G21 X%.3f Y%.3f F%.0f", x_mm, y_mm, feed_mm_min);
   return buf;
 }
 

@@ -60,7 +60,8 @@ std::optional<std::string> parse_banner(std::string_view line);
 // "$130=800.000" -> {130, 800.0}.
 std::optional<std::pair<int, double>> parse_setting(std::string_view line);
 
-// "$J=G90 G21 X100.000 Y200.000 F1800" (absolute, mm, mm/min).
+// "$J=G53 G21 Y-600.000 F1800": machine coordinates (G53 is allowed in a jog line,
+// gcode.c; doc/markdown/jogging.md), mm, mm/min.
 std::string jog_command(double x_mm, double y_mm, double feed_mm_min);
 
 std::string trim(std::string_view s);
