@@ -1,9 +1,12 @@
 # ipt-bridge on the field gateway with a serial LoRa modem (deploy/field.yaml, ipt-bridge.service).
 # Every key with meaning, unit, range and default: ipt-bridge --print-config.
 # Custody: readings stay in store.path until the fleet archive (acker fleet-archive) has them.
+# The mqtt_* keys and application_id are unused with the serial backend (bridge-mqtt.yaml explains them).
 bridge:
   # DDS node_id = prefix + radio id
   node_prefix: "node-"
+  # responder_id of this bridge's MeasurementAnswers
+  responder_id: "bridge-1"
 store:
   # custody store of received, unacknowledged readings
   path: "/var/lib/ipt/bridge.sqlite"
@@ -16,27 +19,39 @@ transport:
   serial_port: "/dev/ttyUSB0"
   # serial: line speed [Bd] range [9600, 230400] Bd
   baud: 115200
-  # mqtt: ChirpStack's broker
+  # mqtt: broker host (ChirpStack's broker; with TLS the name its certificate carries)
   mqtt_host: "127.0.0.1"
-  # mqtt: broker port range [1, 65535]
+  # mqtt: broker port (1883 plain, usually 8883 with TLS) range [1, 65535]
   mqtt_port: 1883
+  # mqtt: ChirpStack application id, the UUID in the topics (web UI: Applications -> the application -> its id, also in the page's URL)
+  application_id: ""
+  # mqtt: user name (empty: anonymous)
+  mqtt_username: ""
+  # mqtt: password of mqtt_username (or mqtt_password_file)
+  mqtt_password: ""
+  # mqtt: file whose first line is the password (instead of mqtt_password; e.g. a systemd credential)
+  mqtt_password_file: ""
+  # mqtt: CA certificate (PEM) the broker's certificate must chain to; set = TLS on, the broker host name is verified (a public CA: /etc/ssl/certs/ca-certificates.crt)
+  mqtt_tls_ca_file: ""
+  # mqtt: client certificate (PEM) if the broker asks for one (with mqtt_tls_key_file)
+  mqtt_tls_cert_file: ""
+  # mqtt: private key (PEM, unencrypted) of mqtt_tls_cert_file
+  mqtt_tls_key_file: ""
+  # mqtt: larger incoming messages are rejected unread (a ChirpStack uplink is 1-3 kB) [B] range [1024, 1.67772e+07] B
+  mqtt_max_message_bytes: 65536
+  # mqtt: ChirpStack's [integration.mqtt] json; only true (JSON payloads) is supported, false (protobuf) refuses to start
+  mqtt_json: true
   # mqtt: subscription and downlink QoS range [0, 2]
   mqtt_qos: 1
-  # mqtt: ChirpStack application id
-  application_id: "ipt-field"
 dds:
   # republish NodeData not acknowledged within this (lost sample, reader away, restart) [s] range [0.2, 3600] s
   republish_s: 5
   # chunks republished per round at most range [1, 10000] (advanced)
   republish_batch: 64
-bridge:
-  # responder_id of this bridge's MeasurementAnswers
-  responder_id: "bridge-1"
+  # only a NodeDataAck from this acker_id releases data (empty: any acker)
+  required_acker: "fleet-archive"
 measurement:
   # V_Rout measurement: wait this long for node reports before answering UNAVAILABLE [s] range [0.1, 600] s
   max_wait_s: 5
   # V_Rout measurement: reports needed after the request range [1, 100]
   min_samples: 1
-dds:
-  # only a NodeDataAck from this acker_id releases data (empty: any acker)
-  required_acker: "fleet-archive"

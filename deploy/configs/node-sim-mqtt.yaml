@@ -95,14 +95,32 @@ transport:
   backend: "mqtt"
   # serial: symlink to the modem pty's slave
   serial_link: "/tmp/ipt-lora-modem"
-  # mqtt: broker host
+  # mqtt: broker host (ChirpStack's broker; with TLS the name its certificate carries)
   mqtt_host: "127.0.0.1"
-  # mqtt: broker port range [1, 65535]
+  # mqtt: broker port (1883 plain, usually 8883 with TLS) range [1, 65535]
   mqtt_port: 1883
+  # mqtt: ChirpStack application id, the UUID in the topics (web UI: Applications -> the application -> its id,
+  # also in the page's URL). The simulator plays ChirpStack: put the same UUID into the bridge's config.
+  application_id: "5f0c1d2e-8a4b-4c3d-9e6f-7a8b9c0d1e2f"
+  # mqtt: user name (empty: anonymous)
+  mqtt_username: ""
+  # mqtt: password of mqtt_username (or mqtt_password_file)
+  mqtt_password: ""
+  # mqtt: file whose first line is the password (instead of mqtt_password; e.g. a systemd credential)
+  mqtt_password_file: ""
+  # mqtt: CA certificate (PEM) the broker's certificate must chain to; set = TLS on, the broker host name is
+  # verified (a public CA: /etc/ssl/certs/ca-certificates.crt)
+  mqtt_tls_ca_file: ""
+  # mqtt: client certificate (PEM) if the broker asks for one (with mqtt_tls_key_file)
+  mqtt_tls_cert_file: ""
+  # mqtt: private key (PEM, unencrypted) of mqtt_tls_cert_file
+  mqtt_tls_key_file: ""
+  # mqtt: larger incoming messages are rejected unread (a ChirpStack uplink is 1-3 kB) [B] range [1024, 1.67772e+07] B
+  mqtt_max_message_bytes: 65536
+  # mqtt: ChirpStack's [integration.mqtt] json; only true (JSON payloads) is supported, false (protobuf) refuses to start
+  mqtt_json: true
   # mqtt: QoS of uplinks (ChirpStack default 0) range [0, 2]
   mqtt_qos: 0
-  # mqtt: ChirpStack application id in the topics
-  application_id: "ipt-field"
 sim:
   # seed of the node's generator (store, channel, noise) range [0, 2.14748e+09]
   seed: 1

@@ -95,14 +95,14 @@ transport:
   backend: "serial"
   # serial: symlink to the modem pty's slave
   serial_link: "/tmp/ipt-lora-modem"
-  # mqtt: broker host
+  # mqtt: broker host (ChirpStack's broker; with TLS the name its certificate carries)
   mqtt_host: "127.0.0.1"
-  # mqtt: broker port range [1, 65535]
+  # mqtt: broker port (1883 plain, usually 8883 with TLS) range [1, 65535]
   mqtt_port: 1883
   # mqtt: QoS of uplinks (ChirpStack default 0) range [0, 2]
   mqtt_qos: 0
-  # mqtt: ChirpStack application id in the topics
-  application_id: "ipt-field"
+  # mqtt: ChirpStack application id, the UUID in the topics (unused with the serial backend; node-sim-mqtt.yaml)
+  application_id: ""
 sim:
   # seed of the node's generator (store, channel, noise) range [0, 2.14748e+09]
   seed: 1

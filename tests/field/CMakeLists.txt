@@ -29,6 +29,13 @@ if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
   set_tests_properties(field_link_mqtt PROPERTIES TIMEOUT 180 LABELS "field")
 endif()
 if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
+  # TLS with client certificates and a password file (openssl, mosquitto_passwd at test time),
+  # a refused password, an untrusted broker, configs that can never work, oversized messages.
+  add_test(NAME field_mqtt_auth_tls_limits
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mqtt_auth_tls_test.sh ${_field_bin} ${_field_profiles} 87 ${CMAKE_SOURCE_DIR})
+  set_tests_properties(field_mqtt_auth_tls_limits PROPERTIES TIMEOUT 240 LABELS "field" SKIP_RETURN_CODE 77)
+endif()
+if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
   add_test(NAME field_netns_outage
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_test.sh ${_field_bin}
             ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml 84 60)

@@ -17,7 +17,7 @@ command -v mosquitto >/dev/null || [ -x /usr/sbin/mosquitto ] || { echo "mosquit
 mosquitto_bin=$(command -v mosquitto || echo /usr/sbin/mosquitto)
 port=$((18800 + domain))
 common=(--profiles "$profiles" --domain "$domain" --log-level info)
-app=ipt-test-app
+app=3a7e4f10-2b9c-4d5e-8f60-1a2b3c4d5e6f   # ChirpStack v4 application ids are UUIDs
 
 cat > "$FIELD_WORK/mosquitto.conf" <<CONF
 listener $port 127.0.0.1

@@ -235,6 +235,45 @@ TEST(RadioChirpstack, TopicsAndDownlink) {
   EXPECT_EQ(g.f_port, kFramePort);
 }
 
+// ChirpStack v4 topics carry the application's UUID (chirpstack/src/integration/mod.rs parses a
+// downlink topic's id with Uuid::from_str; Uuid's Display, used for the uplink topics, is lowercase).
+TEST(RadioChirpstack, ApplicationIdIsChirpstacksUuid) {
+  EXPECT_TRUE(valid_application_id("5f0c1d2e-8a4b-4c3d-9e6f-7a8b9c0d1e2f"));
+  for (const char* bad : {"ipt-field", "", "5F0C1D2E-8A4B-4C3D-9E6F-7A8B9C0D1E2F", "5f0c1d2e8a4b4c3d9e6f7a8b9c0d1e2f",
+                          "5f0c1d2e-8a4b-4c3d-9e6f-7a8b9c0d1e2", "5f0c1d2e-8a4b-4c3d-9e6f-7a8b9c0d1e2g",
+                          "5f0c1d2e-8a4b-4c3d-9e6f_7a8b9c0d1e2f"}) {
+    EXPECT_FALSE(valid_application_id(bad)) << bad;
+  }
+}
+
+// A `data` text longer than any payload of the allowed size is refused by its length, before the
+// base64 decoder allocates anything.
+TEST(RadioChirpstack, LongDataIsRefusedBeforeDecoding) {
+  Uplink up;
+  up.dev_eui = "0101010101010101";
+  up.data.assign(51, 0xAB);
+  Uplink got;
+  std::string err;
+  ASSERT_TRUE(parse_uplink(make_uplink_json(up), got, err, 51)) << err;
+  EXPECT_EQ(got.data, up.data);
+  up.data.push_back(0xCD);  // 52 bytes: 72 base64 characters, over the 68 of 51 bytes
+  EXPECT_FALSE(parse_uplink(make_uplink_json(up), got, err, 51));
+  EXPECT_NE(err.find("72 base64 characters, more than the 68 of a 51-byte payload (not decoded)"), std::string::npos) << err;
+  EXPECT_TRUE(got.data.empty());
+  // The default limit is LoRaWAN's largest application payload, 242 bytes.
+  up.data.assign(242, 1);
+  EXPECT_TRUE(parse_uplink(make_uplink_json(up), got, err)) << err;
+  up.data.assign(243, 1);
+  EXPECT_FALSE(parse_uplink(make_uplink_json(up), got, err));
+  // Not a string at all is its own error; the downlink parser applies the same limit.
+  EXPECT_FALSE(parse_uplink(R"({"deviceInfo":{"devEui":"0101010101010101"},"data":7})", got, err));
+  EXPECT_NE(err.find("'data' is not a string"), std::string::npos) << err;
+  Downlink d{"0101010101010101", false, kFramePort, std::vector<std::uint8_t>(60, 2)};
+  Downlink gd;
+  EXPECT_FALSE(parse_downlink(make_downlink_json(d), gd, err, 51));
+  EXPECT_NE(err.find("not decoded"), std::string::npos) << err;
+}
+
 TEST(RadioBase64, AllLengths) {
   std::mt19937_64 rng(5);
   for (std::size_t n = 0; n < 64; ++n) {

@@ -15,8 +15,9 @@ add_library(ipt_field_service INTERFACE)
 target_include_directories(ipt_field_service INTERFACE include)
 target_link_libraries(ipt_field_service INTERFACE ipt_service)
 
-# ipt_field_io: the field link's transports without DDS: MQTT (libmosquitto) and serial/pty.
+# ipt_field_io: the field link's transports without DDS: MQTT (libmosquitto, with its shared config
+# keys) and serial/pty.
 pkg_check_modules(IPT_MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
-add_library(ipt_field_io STATIC src/mqtt.cpp src/serial.cpp)
+add_library(ipt_field_io STATIC src/mqtt.cpp src/mqtt_config.cpp src/serial.cpp)
 target_include_directories(ipt_field_io PUBLIC include)
-target_link_libraries(ipt_field_io PUBLIC ipt_radio PkgConfig::IPT_MOSQUITTO spdlog::spdlog util Threads::Threads)
+target_link_libraries(ipt_field_io PUBLIC ipt_radio ipt_config PkgConfig::IPT_MOSQUITTO spdlog::spdlog util Threads::Threads)

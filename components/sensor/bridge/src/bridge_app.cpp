@@ -15,7 +15,9 @@
 #include "ipt/dds/dds.hpp"
 #include "ipt/radio/chirpstack.hpp"
 #include "ipt/radio/modem_line.hpp"
+#include "ipt/radio/frame.hpp"
 #include "ipt/radio/mqtt.hpp"
+#include "ipt/radio/mqtt_config.hpp"
 #include "ipt/radio/serial.hpp"
 #include "ipt/radio/service.hpp"
 #include "nodePubSubTypes.h"
@@ -102,22 +104,31 @@ class SerialBackend : public Backend {
 class MqttBackend : public Backend {
  public:
   explicit MqttBackend(const config::Config& cfg)
-      : app_(cfg.get_string("transport.application_id")),
+      : app_(radio::chirpstack_application_id(cfg)),
         qos_(static_cast<int>(cfg.get_int("transport.mqtt_qos"))),
-        client_({cfg.get_string("transport.mqtt_host"), static_cast<int>(cfg.get_int("transport.mqtt_port")),
-                 "ipt-bridge-" + std::to_string(::getpid()), 30, "", "", 4096}) {
-    client_.subscribe("application/" + app_ + "/device/+/event/up", qos_);
+        client_(radio::make_mqtt_client(cfg, "ipt-bridge-" + std::to_string(::getpid()))) {
+    client_->subscribe(radio::uplink_topic(app_, "+"), qos_);
+    spdlog::info("bridge: ChirpStack application {} on {}", app_, client_->describe());
   }
 
   void poll(BridgeCore& core, int timeout_ms) override {
-    const auto n = client_.poll([&](const std::string& topic, const std::string& payload) {
+    // Credentials the broker refuses will not start working by retrying: stop with the reason.
+    if (const std::string auth = client_->auth_error(); !auth.empty()) {
+      throw config::ConfigError(auth + " (check transport.mqtt_username / mqtt_password)");
+    }
+    client_->drain_oversized([&](const std::string& topic, std::size_t bytes) {
+      core.reject("too large", std::to_string(bytes) + " B message on " + topic.substr(0, 120) + ", more than " +
+                                   "transport.mqtt_max_message_bytes; not decoded");
+    });
+    const auto n = client_->poll([&](const std::string& topic, const std::string& payload) {
       std::string app, eui, err;
       if (!radio::parse_uplink_topic(topic, app, eui)) {
         core.reject("bad topic", "topic '" + topic.substr(0, 120) + "'");
         return;
       }
       radio::Uplink up;
-      if (!radio::parse_uplink(payload, up, err)) {
+      // No frame of ours is longer than kMaxFrameBytes: a longer base64 text is refused undecoded.
+      if (!radio::parse_uplink(payload, up, err, radio::kMaxFrameBytes)) {
         core.reject("bad json", err + " (topic " + topic.substr(0, 120) + ")");
         return;
       }
@@ -136,14 +147,14 @@ class MqttBackend : public Backend {
 
   bool send(const std::string& dev_eui, const std::vector<std::uint8_t>& frame) override {
     if (!radio::valid_dev_eui(dev_eui)) return false;
-    return client_.publish(radio::downlink_topic(app_, dev_eui),
-                           radio::make_downlink_json({dev_eui, false, radio::kFramePort, frame}), qos_);
+    return client_->publish(radio::downlink_topic(app_, dev_eui),
+                            radio::make_downlink_json({dev_eui, false, radio::kFramePort, frame}), qos_);
   }
 
  private:
   std::string app_;
   int qos_;
-  radio::MqttClient client_;
+  std::unique_ptr<radio::MqttClient> client_;
 };
 
 // DDS side of the bridge's events.
@@ -215,26 +226,25 @@ class DdsOutputs : public BridgeOutputs {
 
 config::Schema bridge_schema() {
   config::Schema s;
+  // Grouped by section: --print-config (and the shipped YAML made from it) gives each section once.
   s.add_string("bridge.node_prefix", "node-", "DDS node_id = prefix + radio id");
+  s.add_string("bridge.responder_id", "bridge-1", "responder_id of this bridge's MeasurementAnswers");
   s.add_string("store.path", "/var/lib/ipt/bridge.sqlite", "custody store of received, unacknowledged readings");
   s.add_double("store.retention_s", 7 * 86400.0, 60.0, 365 * 86400.0, "s",
                "keep acknowledged readings this long to re-ack a node that lost the ack");
   s.add_string("transport.backend", "serial", "where node frames come from", {"serial", "mqtt"});
   s.add_string("transport.serial_port", "/dev/ttyUSB0", "serial: the LoRa modem's tty (or the node sim's pty link)");
   s.add_int("transport.baud", 115200, 9600, 230400, "Bd", "serial: line speed");
-  s.add_string("transport.mqtt_host", "127.0.0.1", "mqtt: ChirpStack's broker");
-  s.add_int("transport.mqtt_port", 1883, 1, 65535, "", "mqtt: broker port");
+  radio::add_mqtt_keys(s);
   s.add_int("transport.mqtt_qos", 1, 0, 2, "", "mqtt: subscription and downlink QoS");
-  s.add_string("transport.application_id", "ipt-field", "mqtt: ChirpStack application id");
   s.add_double("dds.republish_s", 5.0, 0.2, 3600.0, "s",
                "republish NodeData not acknowledged within this (lost sample, reader away, restart)");
   s.add_int("dds.republish_batch", 64, 1, 10000, "", "chunks republished per round at most").advanced();
-  s.add_string("bridge.responder_id", "bridge-1", "responder_id of this bridge's MeasurementAnswers");
+  s.add_string("dds.required_acker", "",
+               "only a NodeDataAck from this acker_id releases data (empty: any acker)");
   s.add_double("measurement.max_wait_s", 5.0, 0.1, 600.0, "s",
                "V_Rout measurement: wait this long for node reports before answering UNAVAILABLE");
   s.add_int("measurement.min_samples", 1, 1, 100, "", "V_Rout measurement: reports needed after the request");
-  s.add_string("dds.required_acker", "",
-               "only a NodeDataAck from this acker_id releases data (empty: any acker)");
   return s;
 }
 

@@ -14,7 +14,9 @@
 #include "ipt/node_sim/voltage_source.hpp"
 #include "ipt/radio/chirpstack.hpp"
 #include "ipt/radio/modem_line.hpp"
+#include "ipt/radio/frame.hpp"
 #include "ipt/radio/mqtt.hpp"
+#include "ipt/radio/mqtt_config.hpp"
 #include "ipt/radio/serial.hpp"
 #include "ipt/radio/service.hpp"
 #include "sensingPubSubTypes.h"
@@ -70,13 +72,12 @@ class SerialLink : public NodeLink {
 class MqttLink : public NodeLink {
  public:
   MqttLink(const config::Config& cfg, std::uint32_t node_id)
-      : app_(cfg.get_string("transport.application_id")),
+      : app_(radio::chirpstack_application_id(cfg)),
         eui_(radio::dev_eui_for_node(node_id)),
         name_("node-" + std::to_string(node_id)),
         qos_(static_cast<int>(cfg.get_int("transport.mqtt_qos"))),
-        client_({cfg.get_string("transport.mqtt_host"), static_cast<int>(cfg.get_int("transport.mqtt_port")),
-                 "ipt-node-sim-" + std::to_string(node_id) + "-" + std::to_string(::getpid()), 30, "", "", 4096}) {
-    client_.subscribe(radio::downlink_topic(app_, eui_), qos_);
+        client_(radio::make_mqtt_client(cfg, "ipt-node-sim-" + std::to_string(node_id) + "-" + std::to_string(::getpid()))) {
+    client_->subscribe(radio::downlink_topic(app_, eui_), qos_);
     spdlog::info("node-sim: MQTT devEui {} on application {}", eui_, app_);
   }
   void send(const SimNode::Uplink& up) override {
@@ -93,15 +94,21 @@ class MqttLink : public NodeLink {
     u.snr_db = up.snr_db;
     u.gateway_id = "0016c001ff1e5a7e";
     u.time = std::to_string(ipt::time::now_ns() / 1000000000);
-    if (!client_.publish(radio::uplink_topic(app_, eui_), radio::make_uplink_json(u), qos_)) {
+    if (!client_->publish(radio::uplink_topic(app_, eui_), radio::make_uplink_json(u), qos_)) {
       spdlog::debug("node-sim: uplink not published (broker down): lost like a frame");
     }
   }
   void poll(const std::function<void(const std::vector<std::uint8_t>&)>& on_downlink) override {
-    client_.poll([&](const std::string&, const std::string& payload) {
+    if (const std::string auth = client_->auth_error(); !auth.empty()) {
+      throw config::ConfigError(auth + " (check transport.mqtt_username / mqtt_password)");
+    }
+    client_->drain_oversized([](const std::string& topic, std::size_t bytes) {
+      spdlog::warn("node-sim: downlink ignored: {} B message on {} is over transport.mqtt_max_message_bytes", bytes, topic);
+    });
+    client_->poll([&](const std::string&, const std::string& payload) {
       radio::Downlink d;
       std::string err;
-      if (!radio::parse_downlink(payload, d, err) || d.f_port != radio::kFramePort) {
+      if (!radio::parse_downlink(payload, d, err, radio::kMaxFrameBytes) || d.f_port != radio::kFramePort) {
         spdlog::warn("node-sim: downlink ignored: {}", err.empty() ? "wrong fPort" : err);
         return;
       }
@@ -112,7 +119,7 @@ class MqttLink : public NodeLink {
  private:
   std::string app_, eui_, name_;
   int qos_;
-  radio::MqttClient client_;
+  std::unique_ptr<radio::MqttClient> client_;
 };
 
 }  // namespace
@@ -164,10 +171,8 @@ config::Schema node_sim_schema() {
                "upload only while V_Rout >= this (a vehicle is visiting); 0 = always");
   s.add_string("transport.backend", "serial", "radio backend the bridge listens on", {"serial", "mqtt"});
   s.add_string("transport.serial_link", "/tmp/ipt-lora-modem", "serial: symlink to the modem pty's slave");
-  s.add_string("transport.mqtt_host", "127.0.0.1", "mqtt: broker host");
-  s.add_int("transport.mqtt_port", 1883, 1, 65535, "", "mqtt: broker port");
+  radio::add_mqtt_keys(s);
   s.add_int("transport.mqtt_qos", 0, 0, 2, "", "mqtt: QoS of uplinks (ChirpStack default 0)");
-  s.add_string("transport.application_id", "ipt-field", "mqtt: ChirpStack application id in the topics");
   s.add_int("sim.seed", 1, 0, 0x7FFFFFFF, "", "seed of the node's generator (store, channel, noise)");
   s.add_double("sim.tick_s", 0.02, 0.001, 1.0, "s", "main loop period").advanced();
   add_voltage_source_params(s);

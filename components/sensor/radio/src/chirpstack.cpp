@@ -68,11 +68,29 @@ bool get_string(const json& obj, const char* key, std::string& out, std::string&
   return true;
 }
 
-bool get_data(const json& obj, std::vector<std::uint8_t>& data, std::string& error) {
-  std::string b64;
-  if (!get_string(obj, "data", b64, error, false)) return false;
+bool get_data(const json& obj, std::vector<std::uint8_t>& data, std::size_t max_bytes, std::string& error) {
+  data.clear();
+  auto it = obj.find("data");
+  if (it == obj.end() || it->is_null()) return true;
+  if (!it->is_string()) {
+    error = "field 'data' is not a string";
+    return false;
+  }
+  const std::string& b64 = it->get_ref<const std::string&>();
+  if (b64.size() > base64_chars_for(max_bytes)) {
+    error = "field 'data' is " + std::to_string(b64.size()) + " base64 characters, more than the " +
+            std::to_string(base64_chars_for(max_bytes)) + " of a " + std::to_string(max_bytes) +
+            "-byte payload (not decoded)";
+    return false;
+  }
   if (!base64_decode(b64, data)) {
     error = "field 'data' is not valid base64";
+    return false;
+  }
+  // The length check above has base64's 3-byte granularity; this one is exact (and cheap now).
+  if (data.size() > max_bytes) {
+    error = "field 'data' decodes to " + std::to_string(data.size()) + " bytes, more than " + std::to_string(max_bytes);
+    data.clear();
     return false;
   }
   return true;
@@ -121,6 +139,19 @@ bool base64_decode(std::string_view text, std::vector<std::uint8_t>& out) {
   return (acc & ((1u << bits) - 1)) == 0;
 }
 
+bool valid_application_id(std::string_view id) {
+  if (id.size() != 36) return false;
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    const char c = id[i];
+    if (i == 8 || i == 13 || i == 18 || i == 23) {
+      if (c != '-') return false;
+    } else if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) {
+      return false;
+    }
+  }
+  return true;
+}
+
 bool valid_dev_eui(std::string_view dev_eui) {
   if (dev_eui.size() != 16) return false;
   for (char c : dev_eui) {
@@ -160,7 +191,7 @@ bool parse_uplink_topic(std::string_view topic, std::string& application_id, std
   return valid_dev_eui(dev_eui);
 }
 
-bool parse_uplink(std::string_view text, Uplink& out, std::string& error) {
+bool parse_uplink(std::string_view text, Uplink& out, std::string& error, std::size_t max_data_bytes) {
   out = Uplink{};
   const json doc = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) {
@@ -197,7 +228,7 @@ bool parse_uplink(std::string_view text, Uplink& out, std::string& error) {
     }
     out.confirmed = c->get<bool>();
   }
-  if (!get_data(doc, out.data, error)) return false;
+  if (!get_data(doc, out.data, max_data_bytes, error)) return false;
   if (auto rx = doc.find("rxInfo"); rx != doc.end() && !rx->is_null()) {
     if (!rx->is_array()) {
       error = "field 'rxInfo' is not an array";
@@ -226,7 +257,7 @@ bool parse_uplink(std::string_view text, Uplink& out, std::string& error) {
   return true;
 }
 
-bool parse_downlink(std::string_view text, Downlink& out, std::string& error) {
+bool parse_downlink(std::string_view text, Downlink& out, std::string& error, std::size_t max_data_bytes) {
   out = Downlink{};
   const json doc = json::parse(text.begin(), text.end(), nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) {
@@ -242,7 +273,7 @@ bool parse_downlink(std::string_view text, Downlink& out, std::string& error) {
   if (!get_uint(doc, "fPort", 255, v, error)) return false;
   out.f_port = static_cast<int>(v);
   if (auto c = doc.find("confirmed"); c != doc.end() && c->is_boolean()) out.confirmed = c->get<bool>();
-  return get_data(doc, out.data, error);
+  return get_data(doc, out.data, max_data_bytes, error);
 }
 
 std::string make_uplink_json(const Uplink& up) {

@@ -13,6 +13,7 @@
 // Parsers never throw and never crash on any input; they say what was wrong.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -22,6 +23,11 @@ namespace ipt::radio {
 
 // The application port our frames use (1..223 are application ports in LoRaWAN).
 inline constexpr int kFramePort = 10;
+// The largest LoRaWAN application payload (FRMPayload N = 242 bytes, EU868 DR5..DR7): a `data`
+// field whose base64 text could decode to more is refused before decoding.
+inline constexpr std::size_t kMaxLoRaWanPayloadBytes = 242;
+// Base64 characters (with padding) of `bytes` bytes.
+constexpr std::size_t base64_chars_for(std::size_t bytes) { return (bytes + 2) / 3 * 4; }
 
 std::string base64_encode(const std::vector<std::uint8_t>& bytes);
 // Strict RFC 4648 with padding (also accepts unpadded input); false on any other character.
@@ -29,6 +35,9 @@ bool base64_decode(std::string_view text, std::vector<std::uint8_t>& out);
 
 // 16 lowercase hex digits.
 bool valid_dev_eui(std::string_view dev_eui);
+// ChirpStack v4's application id: a UUID as ChirpStack writes it into topics, lowercase
+// 8-4-4-4-12 hex digits (chirpstack/src/integration/mod.rs parses the topic's id as a UUID).
+bool valid_application_id(std::string_view application_id);
 // A LoRaWAN-style EUI derived from our radio node id (prefix 70b3d5 is a documentation choice).
 std::string dev_eui_for_node(std::uint32_t node_id);
 
@@ -61,8 +70,11 @@ struct Downlink {
 };
 
 // Returns false and sets `error` on invalid JSON, a wrong shape, a bad devEui or bad base64.
-bool parse_uplink(std::string_view json, Uplink& out, std::string& error);
-bool parse_downlink(std::string_view json, Downlink& out, std::string& error);
+// A `data` text longer than base64_chars_for(max_data_bytes) is refused before it is decoded.
+bool parse_uplink(std::string_view json, Uplink& out, std::string& error,
+                  std::size_t max_data_bytes = kMaxLoRaWanPayloadBytes);
+bool parse_downlink(std::string_view json, Downlink& out, std::string& error,
+                    std::size_t max_data_bytes = kMaxLoRaWanPayloadBytes);
 
 std::string make_uplink_json(const Uplink& up);
 std::string make_downlink_json(const Downlink& down);
