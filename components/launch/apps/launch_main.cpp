@@ -42,6 +42,46 @@ std::pair<std::string, std::string> name_value(const std::string& text, const ch
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
+// `text` quoted for a POSIX shell when it needs it.
+std::string shell_quote(const std::string& text) {
+  if (!text.empty() && text.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                              "0123456789_-+=/.,:@%") == std::string::npos) {
+    return text;
+  }
+  std::string out = "'";
+  for (char ch : text) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return out + "'";
+}
+
+// --dry-run: what each child will really get, overrides applied, and a command line that runs it.
+void print_plan(const ipt::launch::ChildPlan& p) {
+  std::cout << p.name << " (host " << p.host << ")\n";
+  std::cout << "  run:     ";
+  if (!p.env.empty()) {
+    std::cout << "env";
+    for (const auto& [k, v] : p.env) std::cout << " " << shell_quote(k + "=" + v);
+    std::cout << " ";
+  }
+  for (std::size_t i = 0; i < p.argv.size(); ++i) std::cout << (i ? " " : "") << shell_quote(p.argv[i]);
+  std::cout << "\n";
+  std::cout << "  config:  " << (p.config.empty() ? "(none: the component's defaults)" : p.config);
+  if (p.config != p.manifest_config) {
+    std::cout << "  (--config-for; the manifest's "
+              << (p.manifest_config.empty() ? "has none" : "was " + p.manifest_config) << ")";
+  }
+  std::cout << "\n";
+  for (std::size_t i = 0; i < p.env.size(); ++i) {
+    std::cout << "  env:     " << p.env[i].first << "=" << p.env[i].second << "  (" << p.env_origin[i] << ")\n";
+  }
+  if (!p.extra_args.empty()) {
+    std::cout << "  --arg:  ";
+    for (const auto& a : p.extra_args) std::cout << " " << shell_quote(a);
+    std::cout << "\n";
+  }
+  std::cout << "  restart: " << ipt::launch::to_string(p.restart.policy) << ", max " << p.restart.max_restarts
+            << ", delay " << p.restart.delay_s << " s; stop timeout " << p.stop_timeout_s << " s\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -59,7 +99,8 @@ int main(int argc, char** argv) {
   app.add_option("--exclude", exclude, "Comma-separated component names not to start");
   app.add_option("--config-for", config_for, "NAME=FILE: use FILE as that component's config");
   app.add_option("--arg", extra_args, "NAME=ARG: append ARG to that component's arguments (repeatable)");
-  app.add_flag("--dry-run", dry_run, "Print the command lines and exit");
+  app.add_flag("--dry-run", dry_run,
+               "Print what each component will run (argv, environment, config file; overrides applied) and exit");
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
     if (manifest_path.empty()) {
       std::cerr << "ipt-launch: a manifest file is required (see --help)\n";
@@ -111,11 +152,8 @@ int main(int argc, char** argv) {
     }
     ipt::launch::Supervisor sup(selected, opts);
     if (dry_run) {
-      for (const auto& c : selected) {
-        std::cout << c.name << ":";
-        for (const auto& a : sup.command_line(c)) std::cout << " " << a;
-        std::cout << "  # restart " << ipt::launch::to_string(c.restart.policy) << " max " << c.restart.max_restarts << "\n";
-      }
+      // The supervisor's own plans (the ones start() runs), not the manifest entries.
+      for (const auto& p : sup.plans()) print_plan(p);
       return 0;
     }
     return sup.run();

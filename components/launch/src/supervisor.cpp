@@ -31,7 +31,8 @@ void set_nonblocking(int fd) { fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOC
 }  // namespace
 
 struct Supervisor::Child {
-  ComponentSpec spec;
+  ComponentSpec spec;            // overrides applied
+  std::string manifest_config;   // spec.config before --config-for
   pid_t pid{-1};
   int fd[2]{-1, -1};        // read ends of the child's stdout, stderr
   std::string partial[2];   // bytes after the last newline
@@ -46,6 +47,7 @@ Supervisor::Supervisor(std::vector<ComponentSpec> components, SupervisorOptions 
   for (auto& c : components) {
     Child ch;
     ch.spec = std::move(c);
+    ch.manifest_config = ch.spec.config;
     if (auto it = options_.config_overrides.find(ch.spec.name); it != options_.config_overrides.end()) {
       ch.spec.config = it->second;
     }
@@ -82,8 +84,44 @@ std::vector<std::string> Supervisor::command_line(const ComponentSpec& c) const 
   return argv;
 }
 
+ChildPlan Supervisor::plan(const Child& c) const {
+  ChildPlan p;
+  p.name = c.spec.name;
+  p.host = c.spec.host;
+  p.argv = command_line(c.spec);
+  p.config = c.spec.config;
+  p.manifest_config = c.manifest_config;
+  if (auto it = options_.extra_args.find(c.spec.name); it != options_.extra_args.end()) p.extra_args = it->second;
+  p.restart = c.spec.restart;
+  p.stop_timeout_s = c.spec.stop_timeout_s;
+  auto set = [&p](const std::string& k, const std::string& v, const char* origin) {
+    for (std::size_t i = 0; i < p.env.size(); ++i) {
+      if (p.env[i].first == k) {
+        p.env[i].second = v;
+        p.env_origin[i] = origin;
+        return;
+      }
+    }
+    p.env.emplace_back(k, v);
+    p.env_origin.emplace_back(origin);
+  };
+  for (const auto& [k, v] : c.spec.env) set(k, v, "manifest");
+  if (options_.domain_id >= 0) set("IPT_DOMAIN_ID", std::to_string(options_.domain_id), "--domain");
+  // The environment, not an argument: every ipt executable reads IPT_QOS_SET, and a child that
+  // is not one (a shell, a broker) is not handed an option it does not know.
+  if (!options_.qos_set.empty()) set("IPT_QOS_SET", options_.qos_set, "--qos-set");
+  return p;
+}
+
+std::vector<ChildPlan> Supervisor::plans() const {
+  std::vector<ChildPlan> out;
+  for (const auto& c : children_) out.push_back(plan(c));
+  return out;
+}
+
 void Supervisor::start(Child& c) {
-  const std::vector<std::string> argv_s = command_line(c.spec);
+  const ChildPlan p = plan(c);
+  const std::vector<std::string>& argv_s = p.argv;
   int out[2], err[2];
   if (pipe(out) != 0 || pipe(err) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   const pid_t parent = getpid();
@@ -103,11 +141,8 @@ void Supervisor::start(Child& c) {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     signal(SIGPIPE, SIG_DFL);
-    for (const auto& [k, v] : c.spec.env) setenv(k.c_str(), v.c_str(), 1);
-    if (options_.domain_id >= 0) setenv("IPT_DOMAIN_ID", std::to_string(options_.domain_id).c_str(), 1);
-    // The environment, not an argument: every ipt executable reads IPT_QOS_SET, and a child that
-    // is not one (a shell, a broker) is not handed an option it does not know.
-    if (!options_.qos_set.empty()) setenv("IPT_QOS_SET", options_.qos_set.c_str(), 1);
+    // The launcher is single-threaded, so setenv after fork is safe here.
+    for (const auto& [k, v] : p.env) setenv(k.c_str(), v.c_str(), 1);
     std::vector<char*> argv;
     for (const auto& a : argv_s) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);

@@ -23,6 +23,23 @@
 
 namespace ipt::launch {
 
+// Exactly what one child gets: `ipt-launch --dry-run` prints this and start() runs this, so the
+// two cannot differ.
+struct ChildPlan {
+  std::string name;
+  std::string host;
+  std::vector<std::string> argv;  // argv[0] = resolved executable path (or bare name for PATH)
+  // Variables set over the launcher's own environment, in this order, each with where it came
+  // from ("manifest", "--domain", "--qos-set").
+  std::vector<std::pair<std::string, std::string>> env;
+  std::vector<std::string> env_origin;
+  std::string config;           // the config file the child gets ("" = its defaults)
+  std::string manifest_config;  // the manifest's; differs from `config` after --config-for
+  std::vector<std::string> extra_args;  // appended by --arg
+  RestartSpec restart;
+  double stop_timeout_s{5.0};
+};
+
 struct SupervisorOptions {
   std::string bin_dir;           // where bare executable names are looked up first
   int domain_id{-1};             // >= 0: passed as --domain N and IPT_DOMAIN_ID to every child
@@ -42,6 +59,9 @@ class Supervisor {
 
   // argv of a component (argv[0] = resolved executable path or bare name for PATH lookup).
   std::vector<std::string> command_line(const ComponentSpec& c) const;
+  // What each child will be started with, overrides (--config-for, --arg, --domain, --qos-set,
+  // --log-level) applied, in start order.
+  std::vector<ChildPlan> plans() const;
 
   // Runs until shutdown is requested, the --until component ends, or every component has ended
   // for good. Returns: the --until component's exit code (128 + signal if killed); otherwise 0
@@ -50,6 +70,7 @@ class Supervisor {
 
  private:
   struct Child;
+  ChildPlan plan(const Child& c) const;
   void start(Child& c);
   void pump(int timeout_ms);
   void reap();
