@@ -16,6 +16,8 @@ ipt_system_test(system_fault_sensor_silent fault_sensor_silent_test.sh 65 90)
 ipt_system_test(system_fault_actuator_restart fault_actuator_restart_test.sh 66 240)
 ipt_system_test(system_mission_grbl_hwmon mission_grbl_hwmon_test.sh 62 200)
 ipt_system_test(system_fault_grbl_alarm fault_grbl_alarm_test.sh 63 200)
+# The grbl mission homing to the far corner ($23=0, soft limits on).
+ipt_system_test(system_mission_grbl_far_home mission_grbl_far_home_test.sh 77 200)
 ipt_system_test(system_launch_supervision launch_supervision_test.sh 67 60)
 ipt_system_test(system_run_sim_mission run_sim_mission_test.sh 68 240)
 ipt_system_test(system_characterize characterize_test.sh 69 200)

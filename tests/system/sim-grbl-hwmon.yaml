@@ -31,9 +31,12 @@ components:
     # on-move samples stamped with the interpolated pose would be wrong. With settled readings only and
     # hwmon's 1 mA resolution the tuned entropy/continuous-h defaults do not converge within 30
     # moves, so this rig runs the settled-reading 2D filter (the node's settings before the tuning).
+    # Its posterior spread with hwmon's 1 mA steps settles at 1.8-2.5 mm, where 0.9 of the mass
+    # within 4 mm is marginal (measured: the planner shuttles between the mode and (0.333, 0.6) and
+    # 2 of 4 runs hit the 30-move limit with the mode 0.3-0.9 mm off); 6 mm holds it.
     args: [--set, on_move.enabled=false, --set, filter.init=uniform, --set, filter.distal_mode=fixed,
            --set, filter.known_distal_uncertainty_m=0, --set, filter.gain_prior_sigma=0,
-           --set, planner.kind=expected_moves, --set, planner.stop_radius_m=0.004]
+           --set, planner.kind=expected_moves, --set, planner.stop_radius_m=0.006]
   - name: mission
     executable: ipt-mission
     config: ../../deploy/configs/mission.yaml

@@ -63,7 +63,17 @@ int main(int argc, char** argv) {
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
     ipt::config::Config cfg = ctx.config;
     ipt::shutdown::install_handlers();
+    const ipt::actuator::FakeGrblParams params = ipt::actuator::fake_grbl_params(cfg);
     Pty pty;
+    // Our own open of the slave happened before the watch: only other openers are seen. The watch
+    // exists before the link or path file does, so no opener can come before it.
+    int watch_fd = -1;
+    if (params.dtr_reset_on_open) {
+      watch_fd = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+      if (watch_fd < 0 || inotify_add_watch(watch_fd, pty.path.c_str(), IN_OPEN) < 0) {
+        throw std::runtime_error("dtr_reset_on_open: cannot watch " + pty.path + " with inotify: " + std::strerror(errno));
+      }
+    }
     namespace fs = std::filesystem;
     if (!link_path.empty()) {
       std::error_code ec;
@@ -77,17 +87,13 @@ int main(int argc, char** argv) {
       fs::rename(tmp, path_file);
     }
     spdlog::info("ipt-fake-grbl: listening on {}{}", pty.path, link_path.empty() ? "" : " (link " + link_path + ")");
-    const ipt::actuator::FakeGrblParams params = ipt::actuator::fake_grbl_params(cfg);
     ipt::actuator::FakeGrbl grbl(params);
+    spdlog::info("GRBL {} settings: $13={} $20={} $21={} $22={} $23={} $130={} $131={}{}, boot {:.2f} s{}", params.version,
+                 params.report_inches ? 1 : 0, params.soft_limits ? 1 : 0, params.hard_limits ? 1 : 0,
+                 params.homing_enabled ? 1 : 0, params.homing_dir_mask, params.max_travel_x_mm, params.max_travel_y_mm,
+                 params.force_set_origin ? ", HOMING_FORCE_SET_ORIGIN" : "", params.boot_delay_s,
+                 params.dtr_reset_on_open ? ", DTR reset on open" : "");
     grbl.power_up(ipt::time::monotonic_s());
-    // Our own open of the slave happened before the watch: only other openers are seen.
-    int watch_fd = -1;
-    if (params.dtr_reset_on_open) {
-      watch_fd = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
-      if (watch_fd < 0 || inotify_add_watch(watch_fd, pty.path.c_str(), IN_OPEN) < 0) {
-        throw std::runtime_error("dtr_reset_on_open: cannot watch " + pty.path + " with inotify: " + std::strerror(errno));
-      }
-    }
     std::string last_state;
     char buf[512];
     while (!ipt::shutdown::requested()) {
