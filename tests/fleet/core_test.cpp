@@ -154,5 +154,34 @@ TEST(FleetCore, OutOfOrderOlderMissionDoesNotReplaceTheCurrent) {
   EXPECT_EQ(store.count("missions"), 2);
 }
 
+// ipt-mission's IDLE status at start (mission_id 0) keeps the vehicle online but is no mission:
+// not the vehicle's mission, not in the history, and it does not hide a real one after it.
+TEST(FleetCore, IdleStatusWithoutMissionIsLivenessOnly) {
+  Store store(temp_db("idle"), StoreLimits{});
+  Metrics metrics;
+  MonitorCore core(store, metrics, FleetLimits{});
+  MissionUpdate idle = running("v1", 0, 40);
+  idle.phase = Phase::kIdle;
+  idle.node_id.clear();
+  idle.started_ns = 0;
+  idle.received_ns = 41;
+  apply(core, store, idle);
+  auto v = core.vehicle("v1");
+  ASSERT_TRUE(v);
+  EXPECT_EQ(v->last_heard_ns, 41);
+  EXPECT_FALSE(v->mission);
+  EXPECT_EQ(store.count("missions"), 0);
+  EXPECT_FALSE(core.mission({"v1", 0}));
+  apply(core, store, running("v1", 300, 50));
+  idle.source_time_ns = 60;  // the mission node restarted after mission 300
+  idle.received_ns = 61;
+  apply(core, store, idle);
+  v = core.vehicle("v1");
+  ASSERT_TRUE(v && v->mission);
+  EXPECT_EQ(v->mission->mission_id, 300u);
+  EXPECT_EQ(v->last_heard_ns, 61);
+  EXPECT_EQ(store.count("missions"), 1);
+}
+
 }  // namespace
 }  // namespace ipt::fleet

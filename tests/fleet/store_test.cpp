@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <sqlite3.h>
+
 #include <filesystem>
 
 #include "ipt/fleet/store.hpp"
@@ -60,6 +62,37 @@ TEST(FleetStore, MissionSeenTwiceIsStoredOnceAndTerminalIsFinal) {
   auto n = s.node("node-1");
   ASSERT_TRUE(n);
   EXPECT_EQ(n->last_charge_ns, 3000);
+}
+
+// Every ipt-mission publishes an IDLE MissionStatus with mission_id 0 at start, before any
+// command: that is the vehicle saying it is alive, not a mission (issue 16 item 8: the fleet
+// stored a phantom mission 0 beside the real one).
+TEST(FleetStore, StatusWithoutAMissionIsNeverAMissionRow) {
+  const std::string path = temp_db("idle");
+  {
+    Store s(path, StoreLimits{});
+    s.begin();
+    EXPECT_FALSE(s.upsert_mission(mission("v1", 0, Phase::kIdle, 500)));
+    EXPECT_FALSE(s.upsert_mission(mission("v1", 100, Phase::kAligning, 1000)));
+    EXPECT_FALSE(s.upsert_mission(mission("v1", 0, Phase::kIdle, 2000)));  // the node restarted
+    s.commit();
+    EXPECT_EQ(s.count("missions"), 1);
+    EXPECT_FALSE(s.mission({"v1", 0}));
+    const auto all = s.missions(MissionQuery{});
+    ASSERT_EQ(all.size(), 1u);
+    EXPECT_EQ(all[0].mission_id, 100u);
+    ASSERT_EQ(s.latest_mission_per_vehicle().size(), 1u);
+    EXPECT_EQ(s.latest_mission_per_vehicle()[0].mission_id, 100u);
+  }
+  // A history written before this rule holds such a row: reopening drops it.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "INSERT INTO missions(vehicle_id, mission_id, phase, status_time_ns) "
+                             "VALUES ('v2', 0, 'IDLE', 1)", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  Store s(path, StoreLimits{});
+  EXPECT_EQ(s.count("missions"), 1);
+  EXPECT_FALSE(s.mission({"v2", 0}));
 }
 
 TEST(FleetStore, SoilRecordsAreUniquePerNode) {

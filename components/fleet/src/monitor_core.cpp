@@ -127,6 +127,8 @@ void MonitorCore::on_mission(const MissionUpdate& m) {
   if (v == nullptr) return;
   v->last_heard_ns = std::max(v->last_heard_ns, m.received_ns);
   v->last_source_ns = std::max(v->last_source_ns, m.source_time_ns);
+  // Mission id 0 = no mission yet (ipt-mission's IDLE status at start): liveness only.
+  if (m.mission_id == 0) return;
   // Out-of-order redelivery of an older mission must not replace the current one.
   if (v->mission && (v->mission->mission_id > m.mission_id ||
                      (v->mission->mission_id == m.mission_id &&

@@ -181,6 +181,9 @@ Store::Store(const std::string& path, StoreLimits limits) : path_(path), limits_
     // crash loses nothing committed. Acks go out only after commit, so lost rows are re-sent.
     exec(wdb_, "PRAGMA synchronous=NORMAL;");
     exec(wdb_, kSchemaSql);
+    // Mission id 0 is "no mission" (the IDLE status every ipt-mission publishes at start, before
+    // its first command): never a mission. Histories written before that rule held one per vehicle.
+    exec(wdb_, "DELETE FROM missions WHERE mission_id=0;");
     open(&rdb_, SQLITE_OPEN_READONLY);
   } catch (...) {
     sqlite3_close(wdb_);
@@ -222,6 +225,9 @@ void Store::commit() {
 }
 
 bool Store::upsert_mission(const MissionUpdate& m) {
+  // A status without a mission (id 0: the IDLE status of a mission controller that has had no
+  // command yet) is the vehicle's liveness only, never a mission row.
+  if (m.mission_id == 0) return false;
   bool was_terminal = false;
   bool existed = false;
   std::int64_t stored_time = 0;
