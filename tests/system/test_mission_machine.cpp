@@ -332,6 +332,36 @@ TEST_F(MissionTest, AStartupHomingCycleIsLeftToTheEstimator) {
   EXPECT_EQ(out.starts.size(), 1u);
 }
 
+// The path counts only trusted positions: a controller homing from power-up reports (0, 0) and
+// then the home pose; neither that jump nor poses while UNKNOWN add travel (the GRBL driver keeps
+// its last known pose during a reset, and its first pose before homing is (0, 0), UNKNOWN).
+TEST_F(MissionTest, PathCountsOnlyTrustedPoses) {
+  auto pose = [&](GantryPhase phase, double x, double y, bool ready = true) {
+    GantryObservation g;
+    g.phase = phase;
+    g.ready = ready;
+    g.pose = {x, y};
+    m->on_gantry_state(g, t);
+  };
+  pose(GantryPhase::kHoming, 0.0, 0.0, false);
+  estimate(RunState::kIdle, 0);
+  tx();
+  command(CommandKind::kRecharge, 11);
+  ASSERT_EQ(m->phase(), Phase::kAligning);
+  const auto id = m->status().mission_id;
+  estimate(RunState::kRunning, id);
+  pose(GantryPhase::kUnknown, 0.0, 0.0, true);
+  pose(GantryPhase::kHoming, 0.0, 0.0, true);
+  pose(GantryPhase::kSettled, 0.798, 0.798);  // home, after the cycle
+  EXPECT_DOUBLE_EQ(m->status().path_m, 0.0) << "the homing jump counted as travel";
+  pose(GantryPhase::kMoving, 0.698, 0.798);
+  pose(GantryPhase::kSettled, 0.698, 0.698);
+  EXPECT_NEAR(m->status().path_m, 0.2, 1e-9);
+  pose(GantryPhase::kUnknown, 0.0, 0.0);  // position lost
+  pose(GantryPhase::kSettled, 0.698, 0.698);
+  EXPECT_NEAR(m->status().path_m, 0.2, 1e-9) << "a lost position counted as travel";
+}
+
 TEST_F(MissionTest, ReceiverSamplesGivePowerWhenFresh) {
   start_recharge();
   estimate(RunState::kConverged, m->status().mission_id);

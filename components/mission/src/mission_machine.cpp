@@ -231,8 +231,17 @@ void MissionMachine::on_gantry_state(const GantryObservation& g, double now_s) {
   }
   if (!running()) return;
   if (step_ == Step::kWaitPeers) return;  // check_peers judges the gantry before the run starts
-  if (last_pose_) status_.path_m += std::hypot(g.pose.x_m - last_pose_->x_m, g.pose.y_m - last_pose_->y_m);
-  last_pose_ = g.pose;
+  // Only a trusted position adds to the path: while the controller does not know where it is
+  // (UNKNOWN, or HOMING: GRBL reports MPos 0 at power-up wherever the gantry stands, and nothing
+  // during its homing cycle) or is still starting, its pose says nothing about travel, and a
+  // jump from (0, 0) to the first real pose would count as path.
+  const bool trusted = g.ready && g.phase != GantryPhase::kUnknown && g.phase != GantryPhase::kHoming;
+  if (!trusted) {
+    last_pose_.reset();
+  } else {
+    if (last_pose_) status_.path_m += std::hypot(g.pose.x_m - last_pose_->x_m, g.pose.y_m - last_pose_->y_m);
+    last_pose_ = g.pose;
+  }
   if (g.phase == GantryPhase::kFault) {
     fail("gantry fault" + (g.fault_code ? " (code " + std::to_string(g.fault_code) + ")" : std::string()) + ": " +
              g.fault_text,
