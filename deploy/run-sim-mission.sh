@@ -7,14 +7,16 @@
 # at the real 3 cm/s gantry speed, node records collected, and the archive's exactly-once check).
 # Called by deploy/sim-mission.sh after the build.
 #   deploy/run-sim-mission.sh [--seed N] [--receiver X,Y] [--missions N] [--domain N]
-#                             [--energy J] [--timeout S] [--keep-logs]
+#                             [--energy J] [--timeout S] [--keep-logs] [--secure]
+# --secure: every component on the `secure` QoS set (DDS-Security, docs/security.md) with an identity
+# of its own, made for this run by deploy/security/make-pki.sh in the run's temporary directory.
 # Exit code: 0 when every mission ended DONE and the archive holds every reading the node made,
 # once. Always stops every process it started.
 set -euo pipefail
 source "$(dirname "$0")/lib/common.sh"
 BIN="$IPT_BUILD_DIR/bin"
-seed=1; receiver="0.55,0.30"; missions=1; domain=${IPT_DOMAIN_ID:-30}; energy=0; timeout=120; keep=0
-usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; }
+seed=1; receiver="0.55,0.30"; missions=1; domain=${IPT_DOMAIN_ID:-30}; energy=0; timeout=120; keep=0; secure=0
+usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --seed) seed=${2:?}; shift 2 ;;
@@ -24,6 +26,7 @@ while [ $# -gt 0 ]; do
     --energy) energy=${2:?}; shift 2 ;;
     --timeout) timeout=${2:?}; shift 2 ;;
     --keep-logs) keep=1; shift ;;
+    --secure) secure=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run-sim-mission.sh: unknown option '$1'" >&2; usage >&2; exit 64 ;;
   esac
@@ -63,6 +66,14 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
+if [ "$secure" -eq 1 ]; then
+  # The identities of deploy/sim-local.yaml (its env IPT_SEC_IDENTITY) and of ipt-missionctl here.
+  "$IPT_ROOT/deploy/security/make-pki.sh" --out "$tmp/pki" --days 1 gantry-1/actuator vehicle-1/sensor \
+      vehicle-1/estimator vehicle-1/mission fleet/archive node-1/node-sim gateway-1/bridge operator/missionctl \
+      2> "$tmp/make-pki.log" || { cat "$tmp/make-pki.log" >&2; exit 1; }
+  export IPT_QOS_SET=secure IPT_SEC_DIR="$tmp/pki" IPT_SEC_IDENTITY=operator/missionctl
+  ipt_log "DDS-Security on: QoS set secure, identities in $tmp/pki"
+fi
 cfg="$IPT_ROOT/deploy/configs"
 speed_up=$(awk '/^ *speed_up:/{print $2; exit}' "$cfg/actuator-sim.yaml"); speed_up=${speed_up:-1}
 speed=$(awk '/^ *speed_m_s:/{print $2; exit}' "$cfg/actuator-sim.yaml"); speed=${speed:-0.03}

@@ -8,6 +8,8 @@
 # reports become the mission's charging power): move both, as run-sim-mission.sh --receiver does.
 # Each component is its own process talking over DDS; swap one for its real twin by editing its
 # config (driver: grbl / hwmon) or by starting it on another host (see deploy/field manifests).
+# IPT_SEC_IDENTITY: each component's DDS-Security identity, used only with --qos-set secure
+# (deploy/run-sim-mission.sh --secure; docs/security.md); ignored by the other QoS sets.
 version: 1
 defaults:
   host: local
@@ -18,27 +20,33 @@ components:
   # Gantry twin: kinematic 80 x 80 cm gantry at 3 cm/s, simulated 10x faster than real time.
   - name: actuator
     executable: ipt-actuator
+    env: {IPT_SEC_IDENTITY: gantry-1/actuator}
     config: configs/actuator-sim.yaml
   # Transmitter current from the IPT plant at the gantry's pose; the hidden receiver is in its config.
   - name: sensor
     executable: ipt-sensor
+    env: {IPT_SEC_IDENTITY: vehicle-1/sensor}
     config: configs/sensor-sim.yaml
   - name: estimator
     executable: ipt-estimator
+    env: {IPT_SEC_IDENTITY: vehicle-1/estimator}
     config: configs/estimator.yaml
   - name: mission
     executable: ipt-mission
+    env: {IPT_SEC_IDENTITY: vehicle-1/mission}
     config: configs/mission.yaml
     args: [--set, collect.bridge=true]   # the bridge below is deployed: collect node data after charging
   # Fleet side: keeps every node reading once (SQLite) and acknowledges it end to end.
   - name: node-archive
     executable: ipt-node-archive
+    env: {IPT_SEC_IDENTITY: fleet/archive}
     config: configs/node-archive.yaml
     args: [--set, "archive.path=${IPT_RUN_DIR:-/tmp/ipt-sim}/node-archive.sqlite"]
   # The buried node: battery, stored soil readings, lossy duty-cycled radio behind a serial modem
   # pty (it creates the pty and the symlink); charged by the IPT plant at the gantry's pose.
   - name: node
     executable: ipt-node-sim
+    env: {IPT_SEC_IDENTITY: node-1/node-sim}
     config: configs/node-sim-local.yaml
     args: [--set, "store.path=${IPT_RUN_DIR:-/tmp/ipt-sim}/node-1.store",
            --set, "transport.serial_link=${IPT_RUN_DIR:-/tmp/ipt-sim}/lora-modem"]
@@ -47,6 +55,7 @@ components:
   # order is not critical.
   - name: bridge
     executable: ipt-bridge
+    env: {IPT_SEC_IDENTITY: gateway-1/bridge}
     config: configs/bridge-serial.yaml
     args: [--set, "store.path=${IPT_RUN_DIR:-/tmp/ipt-sim}/bridge.sqlite",
            --set, "transport.serial_port=${IPT_RUN_DIR:-/tmp/ipt-sim}/lora-modem",

@@ -23,6 +23,8 @@
     field      the multi-host field deployment: discovery server, no multicast, UDP only, tuned
                for a lossy backhaul; every name prefixed "field:" (field:ipt_participant,
                field:command_writer, ...). Its own notes are at the start of that section.
+    secure     the default set with DDS-Security on every participant (PKI-DH, Access-Permissions,
+               AES-GCM-GMAC; identities from deploy/security/make-pki.sh), names prefixed "secure:".
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
@@ -529,5 +531,225 @@
       <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
     </times>
     <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+  </data_reader>
+
+  <!-- ======================= QoS set "secure" ======================= -->
+  <!--
+    The one-host set (the default's transports, simple discovery and roles, names prefixed
+    "secure:") with DDS-Security on the participant: Fast DDS's built-in plugins DDS:Auth:PKI-DH
+    (every participant proves an identity signed by our identity CA), DDS:Access:Permissions (the
+    signed governance and a signed permissions document per identity say what it may publish and
+    subscribe) and DDS:Crypto:AES-GCM-GMAC (encryption and MACs as the governance asks). Run a
+    component with `qos-set secure` (or IPT_QOS_SET=secure) and two environment variables:
+      IPT_SEC_DIR       the directory deploy/security/make-pki.sh filled (absolute path)
+      IPT_SEC_IDENTITY  this process's identity in it, INSTANCE/COMPONENT, e.g. vehicle-1/estimator
+    The ${...} below are expanded from the environment when the participant is created (Fast DDS
+    2.12+ expands them in the XML itself; 2.9.1 does not, so ipt::dds::Participant does it for
+    property values); an unset one refuses to start (78) naming it. docs/security.md has the threat
+    model, the provisioning and the revocation procedure.
+  -->
+  <participant profile_name="secure:ipt_participant">
+    <rtps>
+      <builtin>
+        <discovery_config>
+          <leaseDuration><sec>10</sec></leaseDuration>
+          <leaseAnnouncement><sec>2</sec></leaseAnnouncement>
+        </discovery_config>
+      </builtin>
+      <propertiesPolicy>
+        <properties>
+          <property><name>dds.sec.auth.plugin</name><value>builtin.PKI-DH</value></property>
+          <property><name>dds.sec.auth.builtin.PKI-DH.identity_ca</name><value>file://${IPT_SEC_DIR}/ca/identity_ca.pem</value></property>
+          <property><name>dds.sec.auth.builtin.PKI-DH.identity_certificate</name><value>file://${IPT_SEC_DIR}/${IPT_SEC_IDENTITY}/cert.pem</value></property>
+          <property><name>dds.sec.auth.builtin.PKI-DH.private_key</name><value>file://${IPT_SEC_DIR}/${IPT_SEC_IDENTITY}/key.pem</value></property>
+          <property><name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value></property>
+          <property><name>dds.sec.access.builtin.Access-Permissions.permissions_ca</name><value>file://${IPT_SEC_DIR}/ca/permissions_ca.pem</value></property>
+          <property><name>dds.sec.access.builtin.Access-Permissions.governance</name><value>file://${IPT_SEC_DIR}/governance.p7s</value></property>
+          <property><name>dds.sec.access.builtin.Access-Permissions.permissions</name><value>file://${IPT_SEC_DIR}/${IPT_SEC_IDENTITY}/permissions.p7s</value></property>
+          <property><name>dds.sec.crypto.plugin</name><value>builtin.AES-GCM-GMAC</value></property>
+        </properties>
+      </propertiesPolicy>
+    </rtps>
+  </participant>
+
+  <data_writer profile_name="secure:stream_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>5120</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>5</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>1</sec></period></deadline>
+    </qos>
+  </data_writer>
+  <data_reader profile_name="secure:stream_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>5120</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>5</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <deadline><period><sec>1</sec></period></deadline>
+    </qos>
+  </data_reader>
+
+  <data_writer profile_name="secure:command_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>32768</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>5000000</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="secure:command_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>32768</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>5000000</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
+  <data_writer profile_name="secure:state_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>4096</max_samples>
+        <max_instances>4096</max_instances>
+        <max_samples_per_instance>1</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>5000000</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="secure:state_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>4096</max_samples>
+        <max_instances>4096</max_instances>
+        <max_samples_per_instance>1</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>5000000</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
+  <!-- record: one sample per finished mission (its final MissionStatus on ipt/MissionRecord),
+       reliable, transient local, keep last 32 per vehicle: a fleet monitor that was down while a
+       vehicle ran several missions gets every one of the last 32 when it comes back (the state
+       topic keeps only the newest). 256 vehicles x 32 records. -->
+  <data_writer profile_name="secure:record_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>5000000</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="secure:record_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>8192</max_samples>
+        <max_instances>256</max_instances>
+        <max_samples_per_instance>32</max_samples_per_instance>
+        <allocated_samples>32</allocated_samples>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>5000000</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
+
+  <data_writer profile_name="secure:field_link_writer">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>65536</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>64</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>10000000</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="secure:field_link_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+      <resourceLimitsQos>
+        <max_samples>65536</max_samples>
+        <max_instances>1024</max_instances>
+        <max_samples_per_instance>64</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+    <qos>
+      <reliability><kind>RELIABLE</kind></reliability>
+      <durability><kind>TRANSIENT_LOCAL</kind></durability>
+    </qos>
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>10000000</nanosec></heartbeatResponseDelay>
+    </times>
   </data_reader>
 </profiles>

@@ -2,11 +2,40 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstdlib>
 #include <set>
 
 namespace ipt::dds {
 
 using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+// Expands ${NAME} from the environment in the participant profile's property values (the security
+// plugins' file paths of the `secure` set: one profiles file, one identity per process). Fast DDS
+// does this itself for every XML text from 2.12 on (eProsima/Fast-DDS#3841); 2.9.1 takes the text
+// literally. An unset or empty variable is a configuration error naming it and the property.
+void expand_property_env(fdds::DomainParticipantQos& qos, const std::string& profile) {
+  for (auto& property : qos.properties().properties()) {
+    std::string& value = property.value();
+    std::string::size_type from = 0;
+    while ((from = value.find("${", from)) != std::string::npos) {
+      const auto close = value.find('}', from + 2);
+      if (close == std::string::npos) {
+        throw config::ConfigError("participant profile '" + profile + "': property " + property.name() +
+                                  " has an unterminated ${ in '" + value + "'");
+      }
+      const std::string var = value.substr(from + 2, close - from - 2);
+      const char* env = std::getenv(var.c_str());
+      if (env == nullptr || *env == '\0') {
+        throw config::ConfigError("participant profile '" + profile + "': property " + property.name() +
+                                  " needs the environment variable " + var + ", which is not set");
+      }
+      value.replace(from, close + 1 - from, env);
+      from += std::string(env).size();
+    }
+  }
+}
+}  // namespace
 
 void load_profiles(const std::string& path) {
   static std::mutex mutex;
@@ -33,6 +62,7 @@ Participant::Participant(const std::string& profiles_path, int domain_id, const 
     throw config::ConfigError("participant profile '" + participant_profile + "' is not in the profiles file " +
                               profiles_path + (qos_set.empty() ? std::string() : " (QoS set '" + qos_set + "')"));
   }
+  expand_property_env(qos, participant_profile);
   qos.name(name);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
   if (participant_ == nullptr) {

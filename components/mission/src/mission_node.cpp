@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <type_traits>
 #include <utility>
@@ -56,7 +57,7 @@ class DdsOutbox : public Outbox {
         control_(p, dds::topics::kAlignmentControl, dds::roles::kCommandWriter),
         gantry_(p, dds::topics::kGantryCommand, dds::roles::kCommandWriter),
         request_(p, dds::topics::kMeasurementRequest, dds::roles::kCommandWriter),
-        ack_(p, dds::topics::kNodeDataAck, dds::roles::kCommandWriter) {}
+        ack_(optional_ack_writer(p)) {}
 
   bool estimator_reachable() override { return control_.matched() > 0; }
   void alignment_start(std::uint64_t mission_id, const std::string& node_id, double dmin, double dmax,
@@ -92,7 +93,7 @@ class DdsOutbox : public Outbox {
     a.chunk_id(chunk_id);
     a.last_record_id(last_record_id);
     a.acker_id("mission:" + vehicle_);
-    ack_.write(a);
+    if (ack_) ack_->write(a);
   }
   void status(const Status& s) override {
     msg::MissionStatus m;
@@ -147,7 +148,21 @@ class DdsOutbox : public Outbox {
   dds::Writer<msg::AlignmentControlPubSubType> control_;
   dds::Writer<msg::GantryCommandPubSubType> gantry_;
   dds::Writer<msg::MeasurementRequestPubSubType> request_;
-  dds::Writer<msg::NodeDataAckPubSubType> ack_;
+  std::unique_ptr<dds::Writer<msg::NodeDataAckPubSubType>> ack_;
+
+  // The mission's own NodeDataAck is informational (the bridge releases node data on the archive's
+  // ack only, dds.required_acker). Under DDS-Security only the archive may publish NodeDataAck
+  // (deploy/security/make-pki.sh), so a refused writer means: run without it.
+  static std::unique_ptr<dds::Writer<msg::NodeDataAckPubSubType>> optional_ack_writer(dds::Participant& p) {
+    try {
+      return std::make_unique<dds::Writer<msg::NodeDataAckPubSubType>>(p, dds::topics::kNodeDataAck,
+                                                                       dds::roles::kCommandWriter);
+    } catch (const dds::EntityError& e) {
+      spdlog::warn("ipt-mission: no NodeDataAck writer ({}): not permitted to this identity? The mission "
+                   "does not acknowledge node data; the archive does", e.what());
+      return nullptr;
+    }
+  }
 };
 
 // The posterior mode is the estimate to act on; an estimator that reports none (mode_mass 0,
