@@ -1,10 +1,15 @@
 // Launch manifests: defaults inherited, paths resolved, variables expanded, bad input rejected
-// naming the component and key.
+// naming the component and key; the state files a component's config names.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 
 #include "ipt/launch/manifest.hpp"
+#include "ipt/launch/state_dirs.hpp"
 
 namespace ipt::launch {
 namespace {
@@ -56,6 +61,40 @@ TEST(LaunchManifest, RejectsUnknownKeysBadPoliciesAndDuplicates) {
   expect_error("components:\n  - {name: a}\n", "executable");
   expect_error("components: []\n", "non-empty");
   expect_error("components:\n  - {name: a, executable: \"${IPT_SURELY_UNSET_VAR}\"}\n", "IPT_SURELY_UNSET_VAR");
+}
+
+TEST(LaunchManifest, UserKeyIsAName) {
+  const Manifest m = load_manifest_string("defaults: {user: ipt}\ncomponents:\n  - {name: a, executable: x}\n"
+                                          "  - {name: b, executable: y, user: nobody}\n", "/d");
+  EXPECT_EQ(m.components[0].user, "ipt");
+  EXPECT_EQ(m.components[1].user, "nobody");
+  EXPECT_THROW(load_manifest_string("components:\n  - {name: a, executable: x, user: \"ro ot\"}\n", "/d"),
+               config::ConfigError);
+}
+
+// The state files a component writes, from its config (sections given twice included, relative
+// paths against the launcher's folder) and its --set arguments (the last wins); empty = off.
+TEST(LaunchStateFiles, FromConfigAndSetArguments) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ipt-launch-state-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string cfg = (dir / "c.yaml").string();
+  std::ofstream(cfg) << "store:\n  path: rel/s.sqlite\nhttp:\n  port_file: \"\"\nstore:\n  retention_s: 60\n"
+                        "archive:\n  path: /var/lib/ipt/a.sqlite\ntransport:\n  serial_port: /dev/ttyUSB0\n";
+  auto files = state_files("c", cfg, {"ipt-x", "--config", cfg}, "/work");
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(files[0].key, "store.path");
+  EXPECT_EQ(files[0].file, "/work/rel/s.sqlite");
+  EXPECT_EQ(files[0].origin, cfg);
+  EXPECT_EQ(files[1].file, "/var/lib/ipt/a.sqlite");
+  files = state_files("c", cfg, {"ipt-x", "--set", "archive.path=/a/1", "--set=archive.path=/b/2",
+                                 "--set", "http.port_file=/run/p", "--set", "store.path="}, "/work");
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(files[0].key, "archive.path");
+  EXPECT_EQ(files[0].file, "/b/2");
+  EXPECT_EQ(files[0].origin, "--set");
+  EXPECT_EQ(files[1].key, "http.port_file");
+  EXPECT_TRUE(state_files("c", (dir / "missing.yaml").string(), {}, "/").empty());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // ipt-launch: starts and supervises the components of one host from a launch manifest.
 //   ipt-launch deploy/sim-local.yaml [--host local] [--until mission] [--domain 30]
-//              [--only a,b | --exclude a,b] [--config-for NAME=FILE] [--arg NAME=ARG] [--dry-run]
+//              [--only a,b | --exclude a,b] [--config-for NAME=FILE] [--arg NAME=ARG] [--user NAME]
+//              [--dry-run]
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -78,6 +79,11 @@ void print_plan(const ipt::launch::ChildPlan& p) {
     for (const auto& a : p.extra_args) std::cout << " " << shell_quote(a);
     std::cout << "\n";
   }
+  if (p.run_as) {
+    std::cout << "  user:    " << p.run_as->name << " (uid " << p.run_as->uid << ", gid " << p.run_as->gid << " "
+              << p.run_as->group << ", " << p.run_as->groups.size() << " groups)\n";
+  }
+  for (const auto& f : p.state) std::cout << "  state:   " << f.key << " = " << f.file << "  (" << f.origin << ")\n";
   std::cout << "  restart: " << ipt::launch::to_string(p.restart.policy) << ", max " << p.restart.max_restarts
             << ", delay " << p.restart.delay_s << " s; stop timeout " << p.stop_timeout_s << " s\n";
 }
@@ -88,7 +94,7 @@ int main(int argc, char** argv) {
   const ipt::config::Schema schema = launch_schema();
   ipt::cli::Program prog("ipt-launch", "Start and supervise the IPT components of one host from a launch manifest",
                          &schema);
-  std::string manifest_path, host, until, only, exclude;
+  std::string manifest_path, host, until, only, exclude, user;
   std::vector<std::string> config_for, extra_args;
   bool dry_run = false;
   auto& app = prog.app();
@@ -99,6 +105,9 @@ int main(int argc, char** argv) {
   app.add_option("--exclude", exclude, "Comma-separated component names not to start");
   app.add_option("--config-for", config_for, "NAME=FILE: use FILE as that component's config");
   app.add_option("--arg", extra_args, "NAME=ARG: append ARG to that component's arguments (repeatable)");
+  app.add_option("--user", user,
+                 "When started as root: run every component as this user (its groups + dialout), "
+                 "like the units' User=ipt (default: the manifest's 'user', else the launcher's own)");
   app.add_flag("--dry-run", dry_run,
                "Print what each component will run (argv, environment, config file; overrides applied) and exit");
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
@@ -119,6 +128,10 @@ int main(int argc, char** argv) {
     if (app.count("--log-level") > 0) opts.log_level = ctx.options.log_level;
     if (app.count("--qos-set") > 0) opts.qos_set = ctx.options.qos_set;  // IPT_QOS_SET is inherited anyway
     opts.until = until;
+    opts.user = user;
+    if (std::error_code ec; std::filesystem::exists(manifest.dir + "/systemd/ipt.sysusers.conf", ec)) {
+      opts.sysusers_file = manifest.dir + "/systemd/ipt.sysusers.conf";
+    }
     for (const auto& cf : config_for) {
       auto [n, v] = name_value(cf, "--config-for");
       if (manifest.find(n) == nullptr) throw ipt::config::ConfigError("--config-for: no component '" + n + "' in " + manifest_path);
@@ -151,10 +164,21 @@ int main(int argc, char** argv) {
       throw ipt::config::ConfigError("--until " + until + ": not among the components started on host '" + host + "'");
     }
     ipt::launch::Supervisor sup(selected, opts);
+    // The folders the children write their state into, before any child starts: a missing one is
+    // created when the launcher can, anything else refuses to start with the command that fixes it.
+    const ipt::launch::StateCheck state = sup.check_state(!dry_run);
     if (dry_run) {
       // The supervisor's own plans (the ones start() runs), not the manifest entries.
       for (const auto& p : sup.plans()) print_plan(p);
-      return 0;
+      if (!state.notes.empty() || !state.problems.empty()) std::cout << "state folders:\n";
+      for (const auto& n : state.notes) std::cout << "  " << n << "\n";
+      for (const auto& n : state.problems) std::cout << "  would refuse to start: " << n << "\n";
+      return state.problems.empty() ? 0 : ipt::cli::kExitConfig;
+    }
+    for (const auto& n : state.notes) spdlog::info("state: {}", n);
+    if (!state.problems.empty()) {
+      for (const auto& n : state.problems) spdlog::critical("invalid config: state folder: {}", n);
+      return ipt::cli::kExitConfig;
     }
     return sup.run();
   });

@@ -17,9 +17,9 @@ using config::ConfigError;
 
 namespace {
 
-const std::set<std::string> kComponentKeys{"name",    "executable", "args", "config",
+const std::set<std::string> kComponentKeys{"name",    "executable", "args",    "config",
                                            "profiles", "host",       "restart", "env",
-                                           "stop_timeout_s"};
+                                           "stop_timeout_s", "user"};
 const std::set<std::string> kRestartKeys{"policy", "max_restarts", "delay_s"};
 
 [[noreturn]] void fail(const std::string& where, const std::string& key, const std::string& value,
@@ -83,8 +83,8 @@ void apply(const YAML::Node& n, const std::string& where, const std::string& dir
     const std::string k = kv.first.as<std::string>();
     if (kComponentKeys.count(k) == 0 || (is_defaults && (k == "name" || k == "executable" || k == "args"))) {
       fail(where, k, YAML::Dump(kv.second),
-           is_defaults ? "one of profiles, host, restart, env, stop_timeout_s, config"
-                       : "one of name, executable, args, config, profiles, host, restart, env, stop_timeout_s");
+           is_defaults ? "one of profiles, host, restart, env, stop_timeout_s, config, user"
+                       : "one of name, executable, args, config, profiles, host, restart, env, stop_timeout_s, user");
     }
   }
   if (n["name"]) c.name = scalar(n["name"], where, "name");
@@ -99,6 +99,12 @@ void apply(const YAML::Node& n, const std::string& where, const std::string& dir
   if (n["host"]) c.host = expand_vars(scalar(n["host"], where, "host"), dir);
   if (n["restart"]) apply_restart(n["restart"], where, c.restart);
   if (n["env"]) apply_env(n["env"], where, dir, c.env);
+  if (n["user"]) {
+    c.user = expand_vars(scalar(n["user"], where, "user"), dir);
+    if (!std::regex_match(c.user, std::regex("[a-z_][a-z0-9_-]*[$]?")) || c.user.size() > 32) {
+      fail(where, "user", c.user, "a user name ([a-z_][a-z0-9_-]*, at most 32 characters)");
+    }
+  }
   if (n["stop_timeout_s"]) c.stop_timeout_s = number(n["stop_timeout_s"], where, "stop_timeout_s", 0.1, 600.0);
 }
 

@@ -1,6 +1,7 @@
 #include "ipt/launch/supervisor.hpp"
 
 #include <fcntl.h>
+#include <grp.h>
 #include <poll.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
@@ -15,6 +16,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "ipt/common/config.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
 
@@ -33,6 +35,7 @@ void set_nonblocking(int fd) { fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOC
 struct Supervisor::Child {
   ComponentSpec spec;            // overrides applied
   std::string manifest_config;   // spec.config before --config-for
+  std::optional<RunAs> run_as;
   pid_t pid{-1};
   int fd[2]{-1, -1};        // read ends of the child's stdout, stderr
   std::string partial[2];   // bytes after the last newline
@@ -51,8 +54,41 @@ Supervisor::Supervisor(std::vector<ComponentSpec> components, SupervisorOptions 
     if (auto it = options_.config_overrides.find(ch.spec.name); it != options_.config_overrides.end()) {
       ch.spec.config = it->second;
     }
+    ch.run_as = resolve_user(ch.spec);
     children_.push_back(std::move(ch));
   }
+  if (options_.cwd.empty()) {
+    std::error_code ec;
+    options_.cwd = fs::current_path(ec).string();
+  }
+}
+
+std::optional<RunAs> Supervisor::resolve_user(const ComponentSpec& c) const {
+  const bool from_option = !options_.user.empty();
+  const std::string name = from_option ? options_.user : c.user;
+  if (name.empty()) return std::nullopt;
+  const RunAs self = current_user();
+  if (name == self.name) return std::nullopt;
+  const std::string origin = from_option ? "--user " + name : c.name + ": user: " + name;
+  if (geteuid() != 0) {
+    if (from_option) {
+      throw config::ConfigError(origin + ": ipt-launch runs as " + self.name + " (uid " + std::to_string(getuid()) +
+                                "); only root can start the components as another user");
+    }
+    spdlog::warn("{}: not root, so {} runs as {}", origin, c.name, self.name);
+    return std::nullopt;
+  }
+  std::optional<RunAs> u = lookup_user(name);
+  if (!u) {
+    const std::string sysusers = options_.sysusers_file.empty() || name != "ipt"
+                                     ? ""
+                                     : "systemd-sysusers " + options_.sysusers_file + "  (or: ";
+    throw config::ConfigError(origin + ": no such user; create it with: " + sysusers +
+                              "useradd --system --user-group --home-dir /var/lib/ipt --shell /usr/sbin/nologin " +
+                              name + (sysusers.empty() ? "" : ")"));
+  }
+  if (u->uid == 0) return std::nullopt;
+  return u;
 }
 
 Supervisor::~Supervisor() {
@@ -94,6 +130,8 @@ ChildPlan Supervisor::plan(const Child& c) const {
   if (auto it = options_.extra_args.find(c.spec.name); it != options_.extra_args.end()) p.extra_args = it->second;
   p.restart = c.spec.restart;
   p.stop_timeout_s = c.spec.stop_timeout_s;
+  p.run_as = c.run_as;
+  p.state = state_files(c.spec.name, p.config, p.argv, options_.cwd);
   auto set = [&p](const std::string& k, const std::string& v, const char* origin) {
     for (std::size_t i = 0; i < p.env.size(); ++i) {
       if (p.env[i].first == k) {
@@ -105,6 +143,11 @@ ChildPlan Supervisor::plan(const Child& c) const {
     p.env.emplace_back(k, v);
     p.env_origin.emplace_back(origin);
   };
+  if (c.run_as) {  // as systemd's User= does; the manifest's env may still override them
+    set("HOME", c.run_as->home, "user");
+    set("USER", c.run_as->name, "user");
+    set("LOGNAME", c.run_as->name, "user");
+  }
   for (const auto& [k, v] : c.spec.env) set(k, v, "manifest");
   if (options_.domain_id >= 0) set("IPT_DOMAIN_ID", std::to_string(options_.domain_id), "--domain");
   // The environment, not an argument: every ipt executable reads IPT_QOS_SET, and a child that
@@ -119,6 +162,23 @@ std::vector<ChildPlan> Supervisor::plans() const {
   return out;
 }
 
+StateCheck Supervisor::check_state(bool create) const {
+  StateCheck all;
+  const RunAs self = current_user();
+  // Folders made as root belong to the children's user, else to ipt when it exists (as
+  // deploy/systemd/ipt.tmpfiles.conf makes them), so that the systemd units can use them later.
+  const std::optional<RunAs> ipt = geteuid() == 0 ? lookup_user("ipt") : std::nullopt;
+  for (const auto& c : children_) {
+    const ChildPlan p = plan(c);
+    const RunAs& writer = p.run_as ? *p.run_as : self;
+    const std::optional<RunAs> owner = geteuid() != 0 ? std::nullopt : p.run_as ? p.run_as : ipt;
+    StateCheck one = check_state_dirs(p.state, writer, owner, create);
+    all.notes.insert(all.notes.end(), one.notes.begin(), one.notes.end());
+    all.problems.insert(all.problems.end(), one.problems.begin(), one.problems.end());
+  }
+  return all;
+}
+
 void Supervisor::start(Child& c) {
   const ChildPlan p = plan(c);
   const std::vector<std::string>& argv_s = p.argv;
@@ -130,6 +190,16 @@ void Supervisor::start(Child& c) {
   if (pid == 0) {
     // Child: only async-signal-safe calls until exec.
     setpgid(0, 0);
+    if (p.run_as) {
+      // Groups first, then gid, then uid (after setuid nothing else could be changed).
+      if (setgroups(p.run_as->groups.size(), p.run_as->groups.data()) != 0 || setgid(p.run_as->gid) != 0 ||
+          setuid(p.run_as->uid) != 0) {
+        const std::string msg = "cannot switch to user '" + p.run_as->name + "': " + std::strerror(errno) + "\n";
+        (void)!write(err[1], msg.data(), msg.size());
+        _exit(kExitConfig);
+      }
+    }
+    // After the uid change, which clears the parent-death signal.
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(1);  // launcher died between fork and prctl
     dup2(out[1], STDOUT_FILENO);
@@ -165,7 +235,7 @@ void Supervisor::start(Child& c) {
   c.restart_at_s = -1;
   std::string line;
   for (const auto& a : argv_s) line += (line.empty() ? "" : " ") + a;
-  spdlog::info("started {} (pid {}): {}", c.spec.name, pid, line);
+  spdlog::info("started {} (pid {}{}): {}", c.spec.name, pid, p.run_as ? ", user " + p.run_as->name : "", line);
 }
 
 void Supervisor::emit(Child& c, int stream, bool flush_partial) {

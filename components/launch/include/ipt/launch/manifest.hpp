@@ -17,6 +17,8 @@
 //       host: local
 //       restart: {policy: on-failure, max_restarts: 3, delay_s: 1}
 //       env: {IPT_SIM_SPEEDUP: "10"}
+//       user: ipt                      # when the launcher runs as root: the child runs as this user
+//                                      # (uid, gid, its groups + dialout), like the units' User=ipt
 //
 // Strings may use ${VAR} or ${VAR:-default} (from the launcher's environment) and ${MANIFEST_DIR}.
 // Relative config/profiles paths are resolved against the manifest's folder. Invalid manifests
@@ -52,6 +54,7 @@ struct ComponentSpec {
   RestartSpec restart;
   std::map<std::string, std::string> env;
   double stop_timeout_s{5.0};
+  std::string user;  // empty = the launcher's own user; see SupervisorOptions::user
 };
 
 struct Manifest {

@@ -19,7 +19,10 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
 #include "ipt/launch/manifest.hpp"
+#include "ipt/launch/state_dirs.hpp"
 
 namespace ipt::launch {
 
@@ -38,6 +41,8 @@ struct ChildPlan {
   std::vector<std::string> extra_args;  // appended by --arg
   RestartSpec restart;
   double stop_timeout_s{5.0};
+  std::optional<RunAs> run_as;   // set: the child takes this user's ids after fork
+  std::vector<StateFile> state;  // files it writes, from its config and --set arguments
 };
 
 struct SupervisorOptions {
@@ -46,6 +51,12 @@ struct SupervisorOptions {
   std::string log_level;         // non-empty: passed as --log-level to every child
   std::string qos_set;           // non-empty: IPT_QOS_SET for every child (over a manifest env)
   std::string until;             // non-empty: stop everything when this component ends for good
+  // Non-empty: every child runs as this user (over the manifest's `user`). Only root can switch
+  // users: as root an unknown user refuses to start (78), as anyone else a user other than
+  // oneself does (78) when asked here, and is ignored with a warning when the manifest asks.
+  std::string user;
+  std::string cwd;               // the children's folder (relative state paths); empty = ours
+  std::string sysusers_file;     // named in the fix when the user is missing (ipt.sysusers.conf)
   std::map<std::string, std::vector<std::string>> extra_args;  // per component, appended
   std::map<std::string, std::string> config_overrides;         // per component: replaces config
 };
@@ -62,6 +73,8 @@ class Supervisor {
   // What each child will be started with, overrides (--config-for, --arg, --domain, --qos-set,
   // --log-level) applied, in start order.
   std::vector<ChildPlan> plans() const;
+  // Checks (and with `create`, makes) the folders of every child's state files; see state_dirs.hpp.
+  StateCheck check_state(bool create) const;
 
   // Runs until shutdown is requested, the --until component ends, or every component has ended
   // for good. Returns: the --until component's exit code (128 + signal if killed); otherwise 0
@@ -71,6 +84,7 @@ class Supervisor {
  private:
   struct Child;
   ChildPlan plan(const Child& c) const;
+  std::optional<RunAs> resolve_user(const ComponentSpec& c) const;
   void start(Child& c);
   void pump(int timeout_ms);
   void reap();
