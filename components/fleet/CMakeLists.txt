@@ -3,6 +3,8 @@
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The web front's TLS (http.tls_cert_file) and the constant-time token check (libssl-dev).
+find_package(OpenSSL REQUIRED)
 
 # The dashboard's files are compiled into the binary: no install paths, no run-time downloads.
 set(_web_files index.html app.js style.css)
@@ -36,7 +38,7 @@ target_link_libraries(ipt_fleet_core PUBLIC ipt_config ipt_cli SQLite::SQLite3 n
 # The web side: dashboard, JSON API, /metrics.
 add_library(ipt_fleet_http STATIC src/http_server.cpp ${_web_cpp})
 target_include_directories(ipt_fleet_http PUBLIC include)
-target_link_libraries(ipt_fleet_http PUBLIC ipt_fleet_core PkgConfig::CPP_HTTPLIB)
+target_link_libraries(ipt_fleet_http PUBLIC ipt_fleet_core PkgConfig::CPP_HTTPLIB OpenSSL::SSL OpenSSL::Crypto)
 
 # DDS wiring of the monitor and the simulator.
 add_library(ipt_fleet_dds STATIC src/dds_adapter.cpp src/monitor.cpp src/sim_runner.cpp)

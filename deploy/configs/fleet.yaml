@@ -56,6 +56,22 @@ http:
   poll_period_s: 0.5
   # Title shown on the dashboard
   title: "IPT fleet"
+  # File holding the bearer token (one line, 16+ printable characters, e.g. openssl rand -hex 32); when set, /api/ and /metrics need 'Authorization: Bearer <token>' (else 401); /healthz and the dashboard's static files stay open. Empty = no token (loopback only)
+  token_file: ""
+  # PEM certificate chain: serve HTTPS (TLS 1.2+) with http.tls_key_file; both or neither
+  tls_cert_file: ""
+  # PEM private key of http.tls_cert_file
+  tls_key_file: ""
+  # Allow a non-loopback http.bind_address without http.token_file (anyone on that network reads the fleet's data); refused at start otherwise (78)
+  allow_insecure_remote: false
+  # A request's line, headers and body must arrive within this of its first byte (a TLS handshake within this of the connect), else 408 and the connection is closed [s] range [0.5, 300] s
+  header_timeout_s: 10
+  # A connection with no request in progress is closed after this long (keep-alive) [s] range [0.5, 3600] s
+  idle_timeout_s: 5
+  # A client must take its whole response within this, else the connection is closed [s] range [0.5, 300] s
+  write_timeout_s: 10
+  # Open connections at most; one more closes the oldest idle or incomplete one (each is a descriptor: RLIMIT_NOFILE is raised to this + 256 when allowed, else this is lowered with a warning) range [16, 100000]
+  max_connections: 768
 dds:
   # Keyed instances (vehicles, nodes) each reader tracks; Fast DDS defaults to only 10 range [16, 1e+06] (advanced)
   max_instances: 4096

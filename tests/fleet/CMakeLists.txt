@@ -34,6 +34,24 @@ if(Python3_Interpreter_FOUND)
             --bin ${_bin} --profiles ${_profiles} --domain 105 --workdir ${CMAKE_CURRENT_BINARY_DIR}/metrics)
   set_tests_properties(fleet_metrics_promtool_and_monotonic PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1
                        TIMEOUT 120 LABELS "system" SKIP_RETURN_CODE 77)
+  # The web front under attack, one real monitor per case: 256 slowloris + 256 idle connections
+  # (/healthz p50/p99 printed, p99 < 200 ms), a request flood and a connection cap, malformed and
+  # oversized requests (4xx with a JSON error, never 5xx); and its bearer token and TLS access.
+  set(_web_domain 106)
+  foreach(_case slowloris flood bad_requests)
+    add_test(NAME fleet_web_security_${_case}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/web_security_test.py ${_case}
+              --bin ${_bin} --profiles ${_profiles} --domain ${_web_domain}
+              --workdir ${CMAKE_CURRENT_BINARY_DIR}/web_${_case})
+    set_tests_properties(fleet_web_security_${_case} PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1
+                         TIMEOUT 180 LABELS "system")
+    math(EXPR _web_domain "${_web_domain} + 1")
+  endforeach()
+  add_test(NAME fleet_web_auth_token_tls
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/web_auth_test.py
+            --bin ${_bin} --profiles ${_profiles} --domain 109 --workdir ${CMAKE_CURRENT_BINARY_DIR}/web_auth)
+  set_tests_properties(fleet_web_auth_token_tls PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1
+                       TIMEOUT 240 LABELS "system" SKIP_RETURN_CODE 77)
 endif()
 # The full-size fleet (50 vehicles, 500 nodes) for a short run; docs/fleet.md has a long one.
 add_test(NAME fleet_bench_short

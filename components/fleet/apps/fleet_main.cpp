@@ -25,6 +25,7 @@ int status(const ipt::fleet::MonitorOptions& o, const std::string& url, const st
   }
   const std::string base = url.empty() ? "http://" + o.http.bind_address + ":" + std::to_string(o.http.port) : url;
   httplib::Client client(base);
+  if (!o.http.token.empty()) client.set_bearer_token_auth(o.http.token);
   client.set_connection_timeout(3, 0);
   client.set_read_timeout(5, 0);
   auto get = [&](const char* path) {
@@ -40,7 +41,8 @@ int status(const ipt::fleet::MonitorOptions& o, const std::string& url, const st
 }  // namespace
 
 int main(int argc, char** argv) {
-  const ipt::config::Schema schema = ipt::fleet::monitor_schema();
+  ipt::config::Schema schema = ipt::fleet::monitor_schema();
+  ipt::fleet::add_http_security_schema(schema);  // http.token_file, TLS, timeouts, connection limit
   ipt::cli::Program prog("ipt-fleet", "Fleet monitor: history, dashboard and status of every vehicle and node", &schema);
   CLI::App& app = prog.app();
   app.require_subcommand(0, 1);
@@ -57,6 +59,7 @@ int main(int argc, char** argv) {
   st->add_flag("--nodes", with_nodes, "Also print the nodes table (most urgent first)");
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
     ipt::fleet::MonitorOptions o = ipt::fleet::monitor_options(ctx.config);
+    ipt::fleet::read_http_security_options(ctx.config, o.http);  // 78 on a bad token, TLS pair or bind
     if (st->parsed()) return status(o, url, status_db, with_nodes);
     if (!db_override.empty()) o.db_path = db_override;
     if (port_override >= 0) o.http.port = port_override;

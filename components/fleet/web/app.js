@@ -25,8 +25,42 @@ function age(s) {
   return `${(s / 86400).toFixed(1)} d`;
 }
 
+// Bearer token of a monitor with http.token_file: open the page once as .../#token=<token>; the
+// token is kept in this tab's sessionStorage and taken out of the address bar (it never reaches
+// the server's logs or the history). Without one, a 401 shows a field to paste it into.
+const TOKEN_KEY = 'ipt-fleet-token';
+let token = '';
+function takeToken() {
+  const m = location.hash.match(/^#token=([^&]*)&?(.*)$/);
+  if (m) {
+    token = decodeURIComponent(m[1]);
+    try { sessionStorage.setItem(TOKEN_KEY, token); } catch (e) { /* storage disabled: kept in memory */ }
+    history.replaceState(null, '', location.pathname + location.search + '#/' + m[2].replace(/^\/+/, ''));
+  }
+  try { token = sessionStorage.getItem(TOKEN_KEY) || token; } catch (e) { /* storage disabled */ }
+}
+takeToken();
+
+function askToken() {
+  if (document.getElementById('token-form')) return;
+  const form = document.createElement('form');
+  form.id = 'token-form';
+  form.innerHTML = '<label>Access token (http.token_file): <input type="password" id="token-input" ' +
+    'autocomplete="off" size="40"></label> <button type="submit">Use</button>';
+  form.addEventListener('submit', (ev) => {
+    ev.preventDefault();
+    token = $('#token-input').value.trim();
+    try { sessionStorage.setItem(TOKEN_KEY, token); } catch (e) { /* kept in memory */ }
+    form.remove();
+    refresh();
+  });
+  document.body.prepend(form);
+}
+
 async function api(path) {
-  const res = await fetch(path, { cache: 'no-store' });
+  const headers = token ? { Authorization: `Bearer ${token}` } : {};
+  const res = await fetch(path, { cache: 'no-store', headers });
+  if (res.status === 401) askToken();
   const body = await res.json();
   if (!res.ok) throw new Error(body.error || `HTTP ${res.status}`);
   return body;

@@ -12,6 +12,19 @@
 //   GET /metrics                           Prometheus text format
 //   GET /healthz
 // Bad requests get a 4xx with {"error": "..."}; nothing a client sends can crash the server.
+//
+// Connection model (slow and idle clients cost no worker): one poller thread accepts, does the
+// TLS handshake, reads each request head and body into a buffer (deadline header_timeout_s from
+// the request's first byte, at most kMaxHeadBytes + kMaxBodyBytes) and writes the responses out;
+// the `threads` workers only ever see complete requests in memory and render the response into
+// memory (cpp-httplib's parser and router through httplib::Server::process_request). /healthz goes
+// to the front of the worker queue. When max_connections are open, a new connection evicts the
+// oldest one that is idle or still sending its request.
+//
+// Access: with a token (http.token_file) every /api/ path and /metrics need
+// `Authorization: Bearer <token>` (compared in constant time), else 401; /healthz and the
+// dashboard's static files (no data in them) stay open. TLS (OpenSSL, TLS 1.2+) when a
+// certificate and key are given.
 #pragma once
 
 #include <atomic>
@@ -19,12 +32,9 @@
 #include <string>
 #include <thread>
 
+#include "ipt/common/config.hpp"
 #include "ipt/fleet/metrics.hpp"
 #include "ipt/fleet/monitor_core.hpp"
-
-namespace httplib {
-class Server;
-}
 
 namespace ipt::fleet {
 
@@ -34,27 +44,49 @@ struct HttpOptions {
   int threads{4};
   double poll_period_s{0.5};      // how often the dashboard polls the API
   std::string title{"IPT fleet"};
+  // Security and connection limits (keys declared by add_http_security_schema).
+  std::string token;              // bearer token (read from http.token_file); empty = no auth
+  std::string tls_cert_file;      // PEM chain; both or neither with the key
+  std::string tls_key_file;
+  double header_timeout_s{10.0};  // a request (line, headers, body) must be complete this soon
+  double idle_timeout_s{5.0};     // a connection with no request in progress is closed after this
+  double write_timeout_s{10.0};   // a response must be taken by the client within this
+  int max_connections{768};      // + 256 spare = 1024, the usual soft RLIMIT_NOFILE (systemd too)
 };
+
+// The request head and body a connection may buffer (larger: 431 / 413).
+constexpr std::size_t kMaxHeadBytes = 16 * 1024;
+constexpr std::size_t kMaxBodyBytes = 16 * 1024;
+
+// Declares http.token_file, http.tls_cert_file, http.tls_key_file, http.allow_insecure_remote,
+// http.header_timeout_s, http.idle_timeout_s, http.write_timeout_s and http.max_connections.
+void add_http_security_schema(ipt::config::Schema& schema);
+// Reads them into `o` (o.bind_address already set): the token file, both-or-neither TLS files, and
+// no non-loopback bind without a token unless http.allow_insecure_remote. Throws ConfigError (78).
+void read_http_security_options(const ipt::config::Config& cfg, HttpOptions& o);
+bool is_loopback_address(const std::string& address);
 
 class HttpServer {
  public:
+  // Throws ConfigError when the TLS certificate or key cannot be loaded.
   HttpServer(MonitorCore& core, Metrics& metrics, HttpOptions options);
   ~HttpServer();
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;
 
-  // Binds and starts serving on a thread; throws std::runtime_error when the port is taken.
+  // Binds and starts serving; throws std::runtime_error when the port is taken.
   void start();
   void stop();
   int port() const { return port_; }
+  bool tls() const;
 
  private:
+  struct Impl;
   void routes();
   MonitorCore& core_;
   Metrics& metrics_;
   HttpOptions options_;
-  std::unique_ptr<httplib::Server> server_;
-  std::thread thread_;
+  std::unique_ptr<Impl> impl_;
   int port_{0};
 };
 
