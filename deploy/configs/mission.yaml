@@ -50,9 +50,10 @@ model: "empirical:default"
 collect:
   # A telemetry bridge is deployed: collect the node's stored data after charging
   bridge: false
-  # Nothing from the node over the field link this long -> FAILED [s] range [1, 86400] s
+  # The node must report 0 stored readings within this -> else FAILED with the counts left and arrived [s] range [1, 86400] s
+  # (the node's NodeStatus period, upload.report_period_s in node-sim-local.yaml: 1 s, must be well below it)
   timeout_s: 60
-  # No new NodeData this long after some arrived -> collection done [s] range [0.5, 3600] s
+  # No new NodeData this long after some arrived: DONE if the node last reported 0 stored, else wait for it (timeout_s) [s] range [0.5, 3600] s
   idle_s: 5
 characterize:
   # Sweep from -L to +L through the peak (the paper: 0..30 cm) [m] range [0.01, 0.6] m

@@ -444,9 +444,89 @@ TEST_F(MissionCollect, ANodeThatKeepsItsReadingsFailsTheCollectSayingWhatArrived
     live();
   }
   ASSERT_EQ(m->phase(), Phase::kFailed);
-  EXPECT_NE(m->status().error_text.find("node node-1 still holds 20 readings"), std::string::npos)
+  EXPECT_NE(m->status().error_text.find("collect incomplete: 20 readings still on node node-1 after 16 arrived"),
+            std::string::npos)
       << m->status().error_text;
-  EXPECT_NE(m->status().error_text.find("16 received"), std::string::npos) << m->status().error_text;
+  EXPECT_EQ(m->status().result, "collect incomplete: 20 readings left on the node");
+}
+
+// Issue 12: a node or bridge frozen while collecting made the quiet link (collect_idle_s) end the
+// mission DONE with 16-56 readings still on the node. DONE now needs the node's own count of 0.
+TEST_F(MissionCollect, AQuietLinkEndsDoneOnlyWhenTheNodeReportsZero) {
+  MissionConfig cfg;
+  cfg.collect_idle_s = 1.0;
+  cfg.collect_timeout_s = 30.0;
+  ASSERT_NO_FATAL_FAILURE(to_collecting(cfg, [&] {
+    m->on_node_data("node-1", 1, 16, 16, t);
+    m->on_node_status("node-1", 0, t);  // emptied during charging (still CHARGING: no DONE yet)
+  }));
+  EXPECT_EQ(m->phase(), Phase::kCollecting);
+  for (int i = 0; i < 40 && m->phase() == Phase::kCollecting; ++i) live();  // 2 s, past the idle
+  ASSERT_EQ(m->phase(), Phase::kDone);
+  EXPECT_EQ(m->status().result, "aligned+charged+collected");
+  EXPECT_EQ(m->status().records_collected, 16u);
+}
+
+TEST_F(MissionCollect, ANodeStillHoldingReadingsAfterTheIdleIsNotDoneAndFailsWithCountsAtTheTimeout) {
+  MissionConfig cfg;
+  cfg.collect_idle_s = 1.0;
+  cfg.collect_timeout_s = 4.0;
+  ASSERT_NO_FATAL_FAILURE(to_collecting(cfg));
+  const double collect_start = t;
+  m->on_node_data("node-1", 1, 16, 16, t);
+  m->on_node_data("node-1", 2, 20, 36, t);
+  live();
+  m->on_node_status("node-1", 20, t);  // after the last chunk: 20 readings left
+  for (int i = 0; i < 40; ++i) live();   // 2 s: the idle (1 s) is long over
+  ASSERT_EQ(m->phase(), Phase::kCollecting) << m->status().result;
+  for (int i = 0; i < 80 && m->phase() == Phase::kCollecting; ++i) live();
+  ASSERT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_GT(t - collect_start, cfg.collect_timeout_s);
+  EXPECT_NE(m->status().error_text.find("collect incomplete: 20 readings still on node node-1 after 36 arrived"),
+            std::string::npos)
+      << m->status().error_text;
+  EXPECT_EQ(m->status().result, "collect incomplete: 20 readings left on the node");
+  EXPECT_EQ(m->status().records_collected, 36u);
+  EXPECT_EQ(out.statuses.back().phase, Phase::kFailed);  // published, with the counts
+  EXPECT_EQ(out.statuses.back().error_text, m->status().error_text);
+}
+
+TEST_F(MissionCollect, ANodeFrozenThenResumingWithinTheTimeoutEndsDoneWhenItReportsZero) {
+  MissionConfig cfg;
+  cfg.collect_idle_s = 1.0;
+  cfg.collect_timeout_s = 10.0;
+  ASSERT_NO_FATAL_FAILURE(to_collecting(cfg));
+  m->on_node_status("node-1", 36, t);
+  m->on_node_data("node-1", 1, 16, 16, t);
+  // Frozen (SIGSTOP of the node or the bridge): no data and no NodeStatus for 3 s, 3x the idle.
+  for (int i = 0; i < 60; ++i) live();
+  ASSERT_EQ(m->phase(), Phase::kCollecting) << "a quiet link is no proof the node is empty: " << m->status().result;
+  // Resumed: the rest arrives, then a status still counting what is not yet acknowledged.
+  m->on_node_data("node-1", 2, 20, 36, t);
+  live();
+  m->on_node_status("node-1", 20, t);
+  live();
+  EXPECT_EQ(m->phase(), Phase::kCollecting);
+  m->on_node_status("node-1", 0, t);
+  ASSERT_EQ(m->phase(), Phase::kDone);
+  EXPECT_EQ(m->status().result, "aligned+charged+collected");
+  EXPECT_EQ(m->status().records_collected, 36u);
+}
+
+TEST_F(MissionCollect, ANodeFrozenUntilTheTimeoutFailsSayingItsLastCount) {
+  MissionConfig cfg;
+  cfg.collect_idle_s = 1.0;
+  cfg.collect_timeout_s = 3.0;
+  ASSERT_NO_FATAL_FAILURE(to_collecting(cfg));
+  m->on_node_status("node-1", 36, t);
+  m->on_node_data("node-1", 1, 16, 16, t);
+  for (int i = 0; i < 100 && m->phase() == Phase::kCollecting; ++i) live();
+  ASSERT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("collect incomplete: 36 readings still on node node-1 (its last NodeStatus"),
+            std::string::npos)
+      << m->status().error_text;
+  EXPECT_NE(m->status().error_text.find("after 16 arrived"), std::string::npos) << m->status().error_text;
+  EXPECT_NE(m->status().error_text.find("node or bridge silent?"), std::string::npos) << m->status().error_text;
 }
 
 TEST_F(MissionCollect, ANodeNeverHeardFailsTheCollectSayingNothingCame) {

@@ -38,8 +38,8 @@ config::Schema mission_schema() {
                "Signal model for the charging efficiency without ReceiverSample (model_factory spec: numerical, "
                "empirical:default, empirical:<file.yaml>); empty = charging.assumed_efficiency");
   s.add_bool("collect.bridge", false, "A telemetry bridge is deployed: collect the node's stored data after charging");
-  s.add_double("collect.timeout_s", 60.0, 1.0, 86400.0, "s", "Nothing from the node over the field link this long -> FAILED");
-  s.add_double("collect.idle_s", 5.0, 0.5, 3600.0, "s", "No new NodeData this long after some arrived -> collection done");
+  s.add_double("collect.timeout_s", 60.0, 1.0, 86400.0, "s", "The node must report 0 stored readings within this -> else FAILED with the counts left and arrived");
+  s.add_double("collect.idle_s", 5.0, 0.5, 3600.0, "s", "No new NodeData this long after some arrived: DONE if the node last reported 0 stored, else wait for it (timeout_s)");
   s.add_double("characterize.half_length_m", 0.30, 0.01, 0.6, "m", "Sweep from -L to +L through the peak (the paper: 0..30 cm)");
   s.add_double("characterize.step_m", 0.01, 0.0005, 0.1, "m", "Distance between sweep points (the paper: 1 mm)");
   s.add_int("characterize.repeats", 3, 1, 100, "", "Sweeps per run, averaged per offset");

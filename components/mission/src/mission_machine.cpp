@@ -133,7 +133,8 @@ void MissionMachine::begin(const Command& c, Phase phase, double now_s) {
   sweep_points_.clear();
   stored_records_.reset();
   chunks_seen_.clear();
-  node_heard_s_ = -1.0;
+  node_heard_s_ = status_heard_s_ = data_heard_s_ = -1.0;
+  idle_noted_ = false;
   ++missions_started_;
   spdlog::info("mission {} ({}) started for node {}: phase {}", status_.mission_id, c.command_id,
                status_.node_id, to_string(phase));
@@ -332,7 +333,7 @@ void MissionMachine::on_receiver(const std::string& node_id, double v, double no
 void MissionMachine::on_node_status(const std::string& node_id, std::uint32_t stored, double now_s) {
   if (!running() || node_id != status_.node_id) return;
   stored_records_ = stored;
-  node_heard_s_ = now_s;
+  node_heard_s_ = status_heard_s_ = now_s;
   if (status_.phase == Phase::kCollecting && stored == 0) {
     finish(Phase::kDone, "aligned+charged+collected", "", now_s);
   }
@@ -347,6 +348,7 @@ void MissionMachine::on_node_data(const std::string& node_id, std::uint32_t chun
   out_.node_data_ack(node_id, chunk_id, last_record_id);  // re-acked on duplicates: acks are idempotent
   if (std::find(chunks_seen_.begin(), chunks_seen_.end(), chunk_id) != chunks_seen_.end()) return;
   chunks_seen_.push_back(chunk_id);
+  data_heard_s_ = now_s;
   status_.records_collected += records;
   changed();
 }
@@ -499,35 +501,73 @@ void MissionMachine::on_tick(double now_s) {
       return;
     }
     if (status_.phase == Phase::kCollecting) {
-      const double ref = node_heard_s_ >= 0 ? node_heard_s_ : phase_started_s_;
-      if (node_heard_s_ >= 0 && !chunks_seen_.empty() && now_s - ref > cfg_.collect_idle_s) {
-        finish(Phase::kDone, "aligned+charged+collected", "", now_s);
-        return;
+      // The link is quiet: DONE only on the node's word that its store is empty (a NodeStatus with
+      // 0; on_node_status ends the phase as soon as one arrives). A count N > 0 from a NodeStatus
+      // newer than the last chunk, or no NodeStatus since the data stopped (a frozen node or
+      // bridge), keeps the phase waiting for the node until the collect timeout.
+      if (!chunks_seen_.empty() && now_s - data_heard_s_ > cfg_.collect_idle_s) {
+        if (stored_records_ && *stored_records_ == 0) {
+          finish(Phase::kDone, "aligned+charged+collected", "", now_s);
+          return;
+        }
+        if (!idle_noted_) {
+          idle_noted_ = true;
+          const bool fresh = status_heard_s_ > data_heard_s_;
+          if (fresh) {
+            spdlog::warn("collect: no new data from node {} for {} but it still reports {} stored readings; waiting "
+                         "until the collect timeout ({} of {} elapsed)",
+                         status_.node_id, fmt_s(now_s - data_heard_s_), *stored_records_,
+                         fmt_s(now_s - phase_started_s_), fmt_s(cfg_.collect_timeout_s));
+          } else {
+            spdlog::warn("collect: no data and no NodeStatus from node {} for {}; waiting for its stored count until "
+                         "the collect timeout ({} of {} elapsed)",
+                         status_.node_id, fmt_s(now_s - data_heard_s_), fmt_s(now_s - phase_started_s_),
+                         fmt_s(cfg_.collect_timeout_s));
+          }
+        }
       }
       if (now_s - phase_started_s_ > cfg_.collect_timeout_s) {
-        if (chunks_seen_.empty() && node_heard_s_ < 0) {
-          fail("collect: nothing from node " + status_.node_id + " over the field link within " +
-                   fmt_s(cfg_.collect_timeout_s) + " (charge was delivered)",
-               now_s);
-        } else if (chunks_seen_.empty()) {
-          fail("collect: node " + status_.node_id + " reports " +
-                   (stored_records_ ? std::to_string(*stored_records_) : std::string("?")) +
-                   " stored readings (last heard " + fmt_s(now_s - node_heard_s_) + " ago) but sent none within " +
-                   fmt_s(cfg_.collect_timeout_s) + " (charge was delivered)",
-               now_s);
-        } else {
-          fail("collect: node " + status_.node_id + " still holds " +
-                   (stored_records_ ? std::to_string(*stored_records_) : std::string("an unknown number of")) +
-                   " readings after " + fmt_s(cfg_.collect_timeout_s) + " (" +
-                   std::to_string(status_.records_collected) +
-                   " received; acknowledgements not reaching it?; charge was delivered)",
-               now_s);
-        }
+        fail_collect(now_s);
         return;
       }
     }
   }
   if (dirty_ || now_s - last_publish_s_ >= cfg_.status_period_s) publish(now_s);
+}
+
+void MissionMachine::fail_collect(double now_s) {
+  const std::string within = " within " + fmt_s(cfg_.collect_timeout_s) + " (charge was delivered)";
+  if (chunks_seen_.empty() && node_heard_s_ < 0) {
+    fail("collect: nothing from node " + status_.node_id + " over the field link" + within, now_s);
+    return;
+  }
+  if (chunks_seen_.empty()) {
+    fail("collect: node " + status_.node_id + " reports " +
+             (stored_records_ ? std::to_string(*stored_records_) : std::string("?")) + " stored readings (last heard " +
+             fmt_s(now_s - node_heard_s_) + " ago) but sent none" + within,
+         now_s);
+    return;
+  }
+  // Some data came but the node never said its store is empty: not DONE, whatever the link did.
+  const std::string arrived = std::to_string(status_.records_collected);
+  const bool fresh = status_heard_s_ > data_heard_s_;
+  std::string why;
+  std::string result = "collect incomplete";
+  if (stored_records_ && fresh) {
+    why = "collect incomplete: " + std::to_string(*stored_records_) + " readings still on node " + status_.node_id +
+          " after " + arrived + " arrived" + within + "; acknowledgements not reaching it?";
+    result += ": " + std::to_string(*stored_records_) + " readings left on the node";
+  } else if (stored_records_) {
+    why = "collect incomplete: " + std::to_string(*stored_records_) + " readings still on node " + status_.node_id +
+          " (its last NodeStatus, " + fmt_s(now_s - status_heard_s_) + " ago) after " + arrived + " arrived; no data" +
+          " or status for " + fmt_s(now_s - node_heard_s_) + within + "; node or bridge silent?";
+    result += ": " + std::to_string(*stored_records_) + " readings left on the node";
+  } else {
+    why = "collect incomplete: an unknown number of readings still on node " + status_.node_id + " after " + arrived +
+          " arrived (no NodeStatus this mission; last data " + fmt_s(now_s - data_heard_s_) + " ago)" + within;
+    result += ": node never reported its store";
+  }
+  finish(Phase::kFailed, result, why, now_s);
 }
 
 void MissionMachine::publish(double now_s) {

@@ -18,10 +18,15 @@
 //   ABORTED         stopped by MISSION_ABORT; the estimator was cancelled and the gantry stopped.
 // Transitions:
 //   IDLE|DONE|FAILED|ABORTED --RECHARGE|ALIGN--> ALIGNING --converged--> CHARGING (RECHARGE) | DONE (ALIGN)
-//   IDLE|DONE|FAILED|ABORTED --CHARGE--> CHARGING --energy >= target--> COLLECTING --> DONE
+//   IDLE|DONE|FAILED|ABORTED --CHARGE--> CHARGING --energy >= target--> COLLECTING --stored 0--> DONE
 //                                        (CHARGING --> DONE directly for MISSION_CHARGE)
 //   IDLE|DONE|FAILED|ABORTED --CHARACTERIZE--> CHARACTERIZING --fitted--> DONE
 //   any running phase --fault--> FAILED; --ABORT--> ABORTED.
+// COLLECTING ends DONE only when the node's NodeStatus says 0 stored readings. When no new data
+// came for collect_idle_s and the node's latest NodeStatus (received after the last new chunk)
+// still counts N > 0, or no NodeStatus came since the data stopped (node or bridge frozen), the
+// phase goes on waiting until collect_timeout_s, then FAILED "collect incomplete: N readings still
+// on node X after M arrived" (result and error_text carry the counts; records_collected is M).
 // Faults: actuator silent (no GantryState for faults.actuator_silent_s), gantry FAULT (GRBL alarm),
 // a move REFUSED/FAILED, sensor silent (no TransmitterSample for faults.sensor_silent_s),
 // estimator FAILED or silent, peers never seen at start, phase timeouts.
@@ -275,10 +280,15 @@ class MissionMachine {
   double model_efficiency_{0.0};
   std::string power_source_;
 
-  // Collecting.
-  std::optional<std::uint32_t> stored_records_;
-  double node_heard_s_{-1.0};
+  // Collecting. DONE needs the node's own word: a NodeStatus with stored_records 0. A quiet link
+  // (collect_idle_s without new data) is no proof: the node or the bridge may be frozen.
+  std::optional<std::uint32_t> stored_records_;  // the latest NodeStatus of this mission's node
+  double node_heard_s_{-1.0};                    // latest NodeStatus or NodeData
+  double status_heard_s_{-1.0};                  // latest NodeStatus
+  double data_heard_s_{-1.0};                    // latest new (not duplicate) NodeData chunk
+  bool idle_noted_{false};                       // the idle-but-not-empty warning was logged
   std::vector<std::uint32_t> chunks_seen_;
+  void fail_collect(double now_s);
 
   // Characterisation.
   Pose peak_;
