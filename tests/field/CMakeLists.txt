@@ -24,6 +24,14 @@ if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
   set_tests_properties(field_link_serial PROPERTIES TIMEOUT 180 LABELS "field")
 endif()
 if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
+  # Power cut of the archive right after acks: its WAL cut at the last fsync (strace) holds every
+  # reading the node deleted (synchronous=FULL; with NORMAL it would hold none).
+  add_test(NAME field_archive_power_cut_acked_readings_on_disk
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_power_cut_test.sh ${_field_bin} ${_field_profiles} 88)
+  set_tests_properties(field_archive_power_cut_acked_readings_on_disk PROPERTIES TIMEOUT 150 LABELS "field"
+                       SKIP_RETURN_CODE 77)
+endif()
+if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
   add_test(NAME field_link_mqtt
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_link_mqtt_test.sh ${_field_bin} ${_field_profiles} 83)
   set_tests_properties(field_link_mqtt PROPERTIES TIMEOUT 180 LABELS "field")

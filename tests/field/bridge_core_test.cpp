@@ -195,3 +195,17 @@ TEST(VoltageDeskTest, SilentNodeIsUnavailableWithAReason) {
   EXPECT_FALSE(out[0].ok);
   EXPECT_NE(out[0].error_text.find("node-9"), std::string::npos) << out[0].error_text;
 }
+
+// Issue 12: an ack (archive -> bridge, bridge -> node) follows a COMMIT, so the commit must survive
+// a power cut: synchronous=FULL (2) on WAL, not NORMAL (1), whose last commits may roll back.
+TEST(StoreDurabilityTest, BridgeAndArchiveCommitsAreSyncedFull) {
+  TempDir dir;
+  BridgeStore store(dir.path + "/bridge.sqlite");
+  EXPECT_EQ(store.pragma("synchronous"), 2) << "bridge custody store";
+  Database archive(dir.path + "/archive.sqlite");  // run_archive opens its archive.path exactly so
+  EXPECT_EQ(archive.pragma("synchronous"), 2) << "node archive";
+  Statement mode(archive, "PRAGMA journal_mode");
+  ASSERT_TRUE(mode.step());
+  EXPECT_EQ(mode.col_text(0), "wal");
+  mode.reset();
+}

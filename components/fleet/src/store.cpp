@@ -177,9 +177,11 @@ Store::Store(const std::string& path, StoreLimits limits) : path_(path), limits_
   open(&wdb_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   try {
     exec(wdb_, "PRAGMA journal_mode=WAL;");
-    // NORMAL in WAL mode: a power cut may lose the last transaction but never corrupts; a process
-    // crash loses nothing committed. Acks go out only after commit, so lost rows are re-sent.
-    exec(wdb_, "PRAGMA synchronous=NORMAL;");
+    // FULL, not NORMAL: Ingest publishes NodeDataAck right after a commit, and a bridge whose
+    // dds.required_acker is empty or this monitor's id releases the readings on that ack and the
+    // node deletes them. With NORMAL a power cut may roll the commit back after the ack went out.
+    // One fsync per commit period (ingest.commit_period_s), not per sample.
+    exec(wdb_, "PRAGMA synchronous=FULL;");
     exec(wdb_, kSchemaSql);
     // Mission id 0 is "no mission" (the IDLE status every ipt-mission publishes at start, before
     // its first command): never a mission. Histories written before that rule held one per vehicle.

@@ -74,7 +74,9 @@ int run_archive(const cli::Context& ctx) {
         const std::int64_t dup = static_cast<std::int64_t>(d.records().size()) - fresh;
         bump.bind(1, std::string("records_new")).bind(2, fresh).run();
         bump.bind(1, std::string("records_duplicate")).bind(2, dup).run();
-        tx.commit();  // durable before the ack: the bridge may forget only what is on our disk
+        // Durable before the ack, power cuts included (Database runs synchronous=FULL: the WAL is
+        // fsynced by COMMIT): the bridge may forget, and the node delete, only what is on our disk.
+        tx.commit();
         fresh_total += static_cast<std::uint64_t>(fresh);
         dup_total += static_cast<std::uint64_t>(dup);
       }

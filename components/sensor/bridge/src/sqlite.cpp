@@ -13,14 +13,26 @@ Database::Database(const std::string& path) : path_(path) {
     throw std::runtime_error("cannot open database " + path + ": " + msg);
   }
   sqlite3_busy_timeout(db_, 5000);
-  // WAL + synchronous=NORMAL: a committed transaction survives a process kill; the node keeps
-  // every reading until the end-to-end ack anyway, so even a power cut loses nothing for good.
+  // WAL + synchronous=FULL: every COMMIT fsyncs the WAL before it returns. Acks hang on these
+  // commits: the archive acknowledges a chunk (and the bridge then releases it and acks it down to
+  // the node, which deletes it) right after its COMMIT, and the bridge acks the node only what it
+  // committed to custody. With NORMAL a commit survives a process kill but may roll back after a
+  // power cut (the WAL is synced only at checkpoints) while its ack is already out: a reading
+  // deleted on the node and lost here. FULL costs one fsync per commit (one per chunk).
   exec("PRAGMA journal_mode=WAL");
-  exec("PRAGMA synchronous=NORMAL");
+  exec("PRAGMA synchronous=FULL");
 }
 
 Database::~Database() {
   if (db_ != nullptr) sqlite3_close(db_);
+}
+
+std::int64_t Database::pragma(const std::string& name) {
+  Statement st(*this, ("PRAGMA " + name).c_str());
+  if (!st.step()) fail("PRAGMA " + name + " returned no value");
+  const std::int64_t v = st.col_int(0);
+  st.reset();
+  return v;
 }
 
 void Database::fail(const std::string& what) {

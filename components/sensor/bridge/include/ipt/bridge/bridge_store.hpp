@@ -42,6 +42,8 @@ class BridgeStore {
 
   void remember_node(const std::string& node, std::uint32_t radio_id, const std::string& dev_eui);
   std::optional<std::string> dev_eui(const std::string& node);
+  // `PRAGMA name` on the store's connection (tests check synchronous = 2, FULL).
+  std::int64_t pragma(const std::string& name) { return db_.pragma(name); }
 
  private:
   Database db_;

@@ -16,6 +16,8 @@ class Database {
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
   void exec(const std::string& sql);
+  // The integer value of `PRAGMA name` on this connection (e.g. synchronous: 2 = FULL).
+  std::int64_t pragma(const std::string& name);
   sqlite3* get() { return db_; }
   const std::string& path() const { return path_; }
   [[noreturn]] void fail(const std::string& what);
