@@ -3,7 +3,8 @@
 and /metrics answer 401 without the token, with a wrong one (same length too) or another scheme,
 and 200 with `Authorization: Bearer <token>`; /healthz and the dashboard's static files stay open;
 over TLS (certificate made here with the openssl CLI) the same holds, the certificate verifies
-against itself as the CA and plain HTTP to the TLS port gets no answer; `ipt-fleet status` sends
+against itself as the CA, plain HTTP to the TLS port gets no answer and 128 stalled handshakes
+do not slow /healthz; `ipt-fleet status` sends
 the token from the config; headless Chromium shows the fleet through the token in the URL
 fragment. Bad settings refuse to start with 78 naming the keys: a certificate without its key or
 the other way round, a non-loopback bind without a token (allowed with http.allow_insecure_remote),
@@ -15,6 +16,7 @@ import shutil
 import socket
 import ssl
 import subprocess
+import time
 import urllib.error
 import urllib.request
 
@@ -174,6 +176,24 @@ def main():
     h.check(not verified, "a client without the certificate as CA refuses the server (it is not in the system store)")
     st, _, _ = fetch(base + "/healthz", ctx=ctx)
     h.check(mon.poll() is None and st == 200, "the TLS monitor still serves after the plain-HTTP probe")
+    # Stalled handshakes hold no worker either: 128 connections sending nothing or half a ClientHello.
+    stalled = []
+    for i in range(128):
+        s = socket.create_connection(("127.0.0.1", port), timeout=5)
+        if i % 2:
+            s.send(b"\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03")  # a ClientHello's first bytes
+        stalled.append(s)
+    lat, codes = [], []
+    for _ in range(30):
+        t0 = time.monotonic()
+        codes.append(fetch(base + "/healthz", ctx=ctx)[0])
+        lat.append((time.monotonic() - t0) * 1000.0)
+    for s in stalled:
+        s.close()
+    lat.sort()
+    h.check(all(c == 200 for c in codes) and lat[len(lat) // 2] < 200.0 and lat[-1] < 1000.0,
+            f"/healthz over TLS (new handshake each) with 128 stalled handshakes: p50 {lat[len(lat) // 2]:.1f} ms, "
+            f"max {lat[-1]:.1f} ms")
     h.check(h.stop(mon) == 0, "the TLS monitor stops cleanly (exit 0)")
     print("PASS")
 

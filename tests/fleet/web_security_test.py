@@ -6,7 +6,7 @@
                 sample < 200 ms... p99 asserted, max < 1 s), the API too, and the server closes the
                 slow ones with 408 after http.header_timeout_s and the idle ones after
                 http.idle_timeout_s.
-  flood         32 keep-alive clients x 100 requests, 2000 connect-and-drop connections and 400
+  flood         32 keep-alive clients x 300 requests, 2000 connect-and-drop connections and 400
                 half-requests at once: every request answered 200, the process stays up; with
                 http.max_connections 64, 300 idle connections evict each other and /healthz answers.
   bad_requests  oversized header, too many headers, 10 kB URI, huge/negative/doubled/non-numeric
@@ -252,13 +252,13 @@ def case_flood(a):
     db = os.path.join(a.workdir, "history.sqlite")
     mon, port = h.start_monitor(a, "monitor", db)
     import http.client
-    results, errors = [], []
+    results, errors, finished = [], [], []
     lock = threading.Lock()
     paths = ["/api/summary", "/healthz", "/api/vehicles", "/metrics", "/api/nodes", "/api/missions"]
 
     def client(i):
         conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
-        for k in range(100):
+        for k in range(300):
             path = paths[(i + k) % len(paths)]
             try:
                 conn.request("GET", path)
@@ -275,6 +275,8 @@ def case_flood(a):
                 conn.close()
                 conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
         conn.close()
+        with lock:
+            finished.append(time.monotonic())
 
     def churn():
         for k in range(2000):
@@ -307,12 +309,13 @@ def case_flood(a):
     lat, failures = sample_healthz(port, 3.0, period_s=0.02)
     for t in threads:
         t.join(timeout=120)
-    dt = time.monotonic() - t0
+    dt = max(finished, default=time.monotonic()) - t0
     report("/healthz during the flood", lat, failures)
-    print(f"flood: {len(results)} requests answered in {dt:.1f} s ({len(results) / dt:.0f}/s), {len(errors)} errors")
+    print(f"flood: {len(results)} requests answered in {dt:.2f} s by 32 clients ({len(results) / dt:.0f}/s), "
+          f"{len(errors)} errors")
     h.check(not errors, f"no client error in the flood ({errors[:3]})")
-    h.check(len(results) == 3200 and all(c == 200 for c in results),
-            f"all 3200 flood requests answered 200 ({sum(c == 200 for c in results)})")
+    h.check(len(results) == 9600 and all(c == 200 for c in results),
+            f"all 9600 flood requests answered 200 ({sum(c == 200 for c in results)})")
     h.check(failures == 0, "/healthz answered throughout the flood")
     h.check(mon.poll() is None, "the monitor is still running after the flood")
     for s in held:
@@ -320,7 +323,7 @@ def case_flood(a):
     metrics = urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=5).read().decode()
     served = sum(float(l.rsplit(" ", 1)[1]) for l in metrics.splitlines()
                  if l.startswith('ipt_fleet_http_requests_total{code="200"}'))
-    h.check(served >= 3200, f"/metrics counts the {served:.0f} answered requests")
+    h.check(served >= 9600, f"/metrics counts the {served:.0f} answered requests")
     h.check(h.stop(mon) == 0, "the monitor stops cleanly after the flood")
 
     # A connection cap: the 65th connection closes the oldest idle one, so /healthz still answers.
