@@ -262,9 +262,17 @@
     <rtps>
       <userTransports><transport_id>field_udp</transport_id></userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>
+      <!-- Multicast is not carried by the field radios/VPN: none at all. Explicit unicast lists
+           replace Fast DDS's default locators, which add a metatraffic multicast locator
+           (239.255.0.1, port 7400 + 250 x domain) that every participant joins on every
+           interface, even a discovery-server CLIENT. An empty address = every local interface;
+           port 0 = the well-known unicast port of the domain and participant id (metatraffic
+           7410, user 7411, + 250 x domain + 2 x participant id). The multicast lists stay empty.
+           tests/field/field_netns_no_multicast_test.sh counts 0 packets to 224.0.0.0/4. -->
+      <defaultUnicastLocatorList><locator><udpv4/></locator></defaultUnicastLocatorList>
       <builtin>
-        <!-- Multicast is not carried by the field radios/VPN: never use it, not even for the
-             builtin endpoints (unicast locators only). -->
+        <metatrafficUnicastLocatorList><locator><udpv4/></locator></metatrafficUnicastLocatorList>
+        <!-- Nor for the builtin endpoints' traffic once matched (unicast locators only). -->
         <avoid_builtin_multicast>true</avoid_builtin_multicast>
         <discovery_config>
           <!-- CLIENT of the discovery server: all discovery traffic is unicast to/from it. -->

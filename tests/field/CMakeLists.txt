@@ -50,6 +50,14 @@ if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
   set_tests_properties(field_netns_outage PROPERTIES TIMEOUT 200 LABELS "field;root" SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE)
 endif()
+if(TARGET ipt-dds-probe)
+  # Set "field" uses no multicast: 0 packets to 224.0.0.0/4 counted in 4 namespaces, no socket in
+  # 239.255.0.1, the discovery-server wrapper on its domain's port; the exchange still works.
+  add_test(NAME field_netns_no_multicast
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_no_multicast_test.sh ${_field_bin} ${CMAKE_SOURCE_DIR} 89)
+  set_tests_properties(field_netns_no_multicast PROPERTIES TIMEOUT 120 LABELS "field;root" SKIP_RETURN_CODE 77
+                       RUN_SERIAL TRUE)
+endif()
 if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive AND TARGET ipt-mission)
   add_test(NAME field_netns_mission
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_mission_test.sh ${_field_bin}
