@@ -24,6 +24,10 @@ for c in cpu cpuacct cpuset memory devices freezer blkio pids systemd unified; d
   [ -d /sys/fs/cgroup/$c ] || skip "no /sys/fs/cgroup/$c: only the cgroup v1 hybrid layout is handled"
 done
 command -v sqlite3 >/dev/null || skip "sqlite3 missing"
+# A container may give root neither writable cgroups nor new pid/cgroup namespaces: probe both.
+probe=/sys/fs/cgroup/pids/ipt-sandbox-probe-$$
+mkdir "$probe" 2>/dev/null && rmdir "$probe" || skip "cannot create a cgroup under /sys/fs/cgroup (read-only or not delegated)"
+unshare -C -m -p -f -u -i --mount-proc true 2>/dev/null || skip "unshare of cgroup/mount/pid namespaces is not permitted here"
 # /run and /var/lib become private tmpfs inside (the host's state stays untouched)
 case "$bin/ $src/" in */run/*|*/var/lib/*) skip "build or source tree under /run or /var/lib, which the namespace hides";; esac
 
