@@ -96,7 +96,7 @@ cp "$d/sensor-sim.yaml" "$work/cfg/ipt-sensor.yaml"; cp "$d/node-archive.yaml" "
 chmod -R a+rX "$work/cfg"
 # A tree under /tmp would be hidden by PrivateTmp=yes: bind it into the unit's private /tmp.
 binds=""
-case "$bin/ $src/" in /tmp/*|*" /tmp/"*) binds="BindReadOnlyPaths=$bin $src/deploy/systemd\n";; esac
+case "$bin/ $src/" in /tmp/*|*" /tmp/"*) binds="BindReadOnlyPaths=$bin $src/deploy/systemd $src/components/physics/data\n";; esac
 for u in "$src"/deploy/systemd/*.service; do
   n=$(basename "$u")
   sed -e "s#/usr/local/bin/#$bin/#g" -e "s#/usr/local/lib/ipt/#$src/deploy/systemd/#g" -e "s#/etc/ipt/#$T/cfg/#g" \

@@ -22,4 +22,6 @@ set_tests_properties(system_mission_sim_secured PROPERTIES DISABLED TRUE)
 # Command round trip through a real ipt-actuator (docs/security.md, cost of security).
 add_executable(ipt-security-rtt command_rtt.cpp)
 target_link_libraries(ipt-security-rtt PRIVATE ipt_dds)
-set_target_properties(ipt-security-rtt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# A measuring tool of the tests, not a product executable: kept out of bin/ (whose ipt-* follow the
+# CLI convention that cli_convention_all_executables checks).
+set_target_properties(ipt-security-rtt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/security)
