@@ -37,6 +37,8 @@ charging:
   input_voltage_v: 40
   # A ReceiverSample older than this is not used for power [s] range [0.05, 60] s
   receiver_stale_s: 1
+  # A slower node's sample taken while charging stays the power reading for 1.5 report periods, up to this [s] range [0.05, 600] s
+  receiver_stale_max_s: 30
   # Gaps between TransmitterSamples longer than this are not integrated [s] range [0.01, 60] s
   max_sample_gap_s: 0.5
   # Target energy must be reached within this [s] range [1, 864000] s

@@ -378,6 +378,29 @@ TEST_F(MissionTest, ReceiverSamplesGivePowerWhenFresh) {
   EXPECT_NEAR(m->status().received_power_w, 0.4 * 20.0, 1e-9);
 }
 
+// A node reporting every 10 s (a LoRa node) gives the charging power from its measured voltage
+// for 1.5 report periods after each sample taken while charging, not only for receiver_stale_s.
+TEST_F(MissionTest, ASlowNodesVoltageIsUsedForItsReportPeriod) {
+  start_recharge();
+  m->on_receiver("node-1", 30.0, t);  // during alignment, at another pose
+  t += 10.0;
+  m->on_receiver("node-1", 30.0, t);  // the node's period: 10 s
+  t += 0.5;
+  estimate(RunState::kConverged, m->status().mission_id);
+  ASSERT_EQ(m->phase(), Phase::kCharging);
+  t += 2.0;
+  tx(20.0);
+  EXPECT_NEAR(m->status().received_power_w, 0.4 * 20.0, 1e-9) << "a sample from before the charge was used";
+  m->on_receiver("node-1", 40.0, t);  // while charging: 8 W
+  t += 9.0;                           // 9 s old, older than receiver_stale_s (1 s)
+  tx(20.0);
+  EXPECT_NEAR(m->status().received_power_w, 8.0, 1e-9) << "the node's reading was not used within its period";
+  EXPECT_NEAR(m->status().efficiency, 8.0 / 20.0, 1e-9);
+  t += 7.0;  // 16 s > 1.5 periods: the reading is stale, back to the model
+  tx(20.0);
+  EXPECT_NEAR(m->status().received_power_w, 0.4 * 20.0, 1e-9);
+}
+
 // A recharge with a bridge configured, driven up to COLLECTING.
 class MissionCollect : public ::testing::Test {
  protected:

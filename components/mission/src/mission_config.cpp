@@ -30,6 +30,7 @@ config::Schema mission_schema() {
   s.add_double("charging.load_ohm", 200.0, 1.0, 1e5, "ohm", "Receiver load R_out: P_out = V_Rout^2 / R_out");
   s.add_double("charging.input_voltage_v", 40.0, 1.0, 1000.0, "V", "Nominal inverter input voltage for the model efficiency");
   s.add_double("charging.receiver_stale_s", 1.0, 0.05, 60.0, "s", "A ReceiverSample older than this is not used for power");
+  s.add_double("charging.receiver_stale_max_s", 30.0, 0.05, 600.0, "s", "A slower node's sample taken while charging stays the power reading for 1.5 report periods, up to this");
   s.add_double("charging.max_sample_gap_s", 0.5, 0.01, 60.0, "s", "Gaps between TransmitterSamples longer than this are not integrated");
   s.add_double("charging.timeout_s", 600.0, 1.0, 864000.0, "s", "Target energy must be reached within this");
   s.add_double("charging.assumed_efficiency", 0.408, 0.001, 1.0, "", "P_out / P_in used when no model is loaded (the paper's 40.8 %)");
@@ -76,6 +77,7 @@ MissionConfig mission_config_from(const config::Config& c) {
   m.aligning_timeout_s = c.get_double("aligning.timeout_s");
   m.load_ohm = c.get_double("charging.load_ohm");
   m.receiver_stale_s = c.get_double("charging.receiver_stale_s");
+  m.receiver_stale_max_s = c.get_double("charging.receiver_stale_max_s");
   m.max_sample_gap_s = c.get_double("charging.max_sample_gap_s");
   m.charging_timeout_s = c.get_double("charging.timeout_s");
   m.assumed_efficiency = c.get_double("charging.assumed_efficiency");

@@ -304,7 +304,15 @@ void MissionMachine::on_transmitter(const TransmitterObservation& t, double now_
   const std::optional<TransmitterObservation> prev = last_tx_;
   last_tx_ = t;
   if (status_.phase != Phase::kCharging) return;
-  const bool receiver_fresh = receiver_seen_s_ >= 0 && now_s - receiver_seen_s_ <= cfg_.receiver_stale_s;
+  // The node's measured voltage whenever it is fresh for the node's own report period: a LoRa
+  // node reports every few seconds, far beyond receiver_stale_s, and its reading, taken while
+  // this charge runs (the gantry stands still, the inverter is on), holds until the next report.
+  const double receiver_age_s = now_s - receiver_seen_s_;
+  const bool receiver_fresh =
+      receiver_seen_s_ >= 0 &&
+      (receiver_age_s <= cfg_.receiver_stale_s ||
+       (receiver_seen_s_ >= phase_started_s_ && receiver_period_s_ > 0 &&
+        receiver_age_s <= std::min(1.5 * receiver_period_s_, cfg_.receiver_stale_max_s)));
   const double p_in = t.input_power_w > 0 ? t.input_power_w : t.input_voltage_v * t.input_current_a;
   const double p_out = !t.inverter_on ? 0.0
                        : receiver_fresh ? receiver_v_ * receiver_v_ / cfg_.load_ohm
@@ -327,6 +335,7 @@ void MissionMachine::on_transmitter(const TransmitterObservation& t, double now_
 void MissionMachine::on_receiver(const std::string& node_id, double v, double now_s) {
   if (node_id != (running() ? status_.node_id : cfg_.node_id)) return;
   receiver_v_ = v;
+  if (receiver_seen_s_ >= 0 && now_s > receiver_seen_s_) receiver_period_s_ = now_s - receiver_seen_s_;
   receiver_seen_s_ = now_s;
 }
 

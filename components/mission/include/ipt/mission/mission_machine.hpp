@@ -79,6 +79,9 @@ struct MissionConfig {
   double aligning_timeout_s{600.0};
   double load_ohm{200.0};
   double receiver_stale_s{1.0};
+  // A node that reports more slowly than receiver_stale_s (a LoRa node every 10 s): a sample
+  // taken while charging stays the power reading for 1.5 of its report periods, up to this.
+  double receiver_stale_max_s{30.0};
   double max_sample_gap_s{0.5};
   double charging_timeout_s{600.0};
   double assumed_efficiency{0.408};  // used only when no model efficiency is available
@@ -275,6 +278,7 @@ class MissionMachine {
   std::optional<TransmitterObservation> last_tx_;
   double receiver_v_{0.0};
   double receiver_seen_s_{-1.0};
+  double receiver_period_s_{0.0};  // between this node's last two ReceiverSamples (0: unknown)
 
   // Charging.
   double model_efficiency_{0.0};
