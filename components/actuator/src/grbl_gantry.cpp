@@ -56,13 +56,7 @@ void GrblGantry::start(double now_s) {
   link_ = Link::kClosed;
   spdlog::info("grbl: opened {} at {} baud", p_.port, p_.baud);
   port_.flush_input();  // a stale banner or replies from before we connected
-  rx_.clear();
-  pending_.clear();
-  status_outstanding_ = false;
-  motion_active_ = false;
-  homing_ = false;
-  position_trusted_ = false;
-  reset_status();
+  forget_controller_state();
   // Opening an Arduino's port pulses DTR and reboots the board (1-2 s bootloader): wait for that
   // banner instead of sending 0x18 into the bootloader, where it would race the reboot.
   link_ = Link::kAwaitBoot;
@@ -80,8 +74,9 @@ void GrblGantry::reset_status() {
   st_.phase = DriverPhase::kUnknown;
 }
 
-// Soft reset and the bring-up from the banner on.
-void GrblGantry::begin_bringup(double now_s) {
+// What the controller said before a reboot or reset no longer holds: replies in flight, motion,
+// homing, and whether MPos can be trusted.
+void GrblGantry::forget_controller_state() {
   rx_.clear();
   pending_.clear();
   status_outstanding_ = false;
@@ -90,6 +85,11 @@ void GrblGantry::begin_bringup(double now_s) {
   position_trusted_ = false;
   await_stated_pose_ = false;
   reset_status();
+}
+
+// Soft reset and the bring-up from the banner on.
+void GrblGantry::begin_bringup(double now_s) {
+  forget_controller_state();
   if (!write_raw(std::string(1, grbl::kSoftReset), now_s)) return;
   link_ = Link::kAwaitBanner;
   banner_deadline_s_ = now_s + p_.banner_timeout_s;

@@ -335,7 +335,10 @@ void MissionMachine::on_transmitter(const TransmitterObservation& t, double now_
 void MissionMachine::on_receiver(const std::string& node_id, double v, double now_s) {
   if (node_id != (running() ? status_.node_id : cfg_.node_id)) return;
   receiver_v_ = v;
-  if (receiver_seen_s_ >= 0 && now_s > receiver_seen_s_) receiver_period_s_ = now_s - receiver_seen_s_;
+  // The report period, from consecutive samples; a gap beyond receiver_stale_max_s (the node was
+  // away, or the previous sample belongs to an earlier visit) says nothing about it.
+  const double gap_s = receiver_seen_s_ >= 0 ? now_s - receiver_seen_s_ : 0.0;
+  receiver_period_s_ = gap_s > 0 && gap_s <= cfg_.receiver_stale_max_s ? gap_s : 0.0;
   receiver_seen_s_ = now_s;
 }
 

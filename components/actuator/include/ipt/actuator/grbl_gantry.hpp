@@ -104,6 +104,7 @@ class GrblGantry final : public GantryDriver {
   void after_banner(double now_s);
   void after_settings(double now_s);
   void after_unlock();
+  void forget_controller_state();
   void reset_status();
   bool check_settings(std::string& why);
   bool homing_pending() const;
