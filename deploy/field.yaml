@@ -2,29 +2,37 @@
 #   vehicle   the irrigation mover's computer: transmitter sensing, estimator, mission
 #   gantry    the gantry controller next to the GRBL board (may be the vehicle computer itself)
 #   gateway   the field-edge box with the LoRa modem (serial) or the ChirpStack gateway + broker
-#   fleet     the farm office: discovery server, node data archive (and the fleet monitor)
-# On each host:   ipt-launch deploy/field.yaml --host <vehicle|gantry|gateway|fleet>
-# or install the systemd units of deploy/systemd/ (docs/field-link.md has the procedure).
-# Addresses: IPT_DS_ADDRESS is the fleet host's address on the field network; it must match the
-# RemoteServer locator of field:ipt_participant in qos/profiles.xml (10.77.0.4 by default).
+#   fleet     the farm office: discovery server, node data archive, fleet monitor
+# On each host:   ipt-launch deploy/field.yaml --host <vehicle|gantry|gateway|fleet> --site /etc/ipt/site.env
+# or install the systemd units of deploy/systemd/ (docs/field-link.md has both procedures).
+# The site file (deploy/site.env) gives the domain, the discovery server's address, the vehicle
+# id and the state and log folders; without it every component refuses to start (78): set
+# "field" needs the discovery server's address. deploy/field-sim.yaml is this layout with every
+# hardware component replaced by its twin.
 version: 1
 defaults:
   profiles: qos/profiles.xml
   env: {IPT_QOS_SET: field}   # its "field" set: discovery-server client, UDP only, tuned field roles
+  user: ipt                   # started as root: every component runs as ipt, like the units' User=ipt
   stop_timeout_s: 5
   restart: {policy: on-failure, max_restarts: 10, delay_s: 2}   # never after exit 78/64
 components:
   # --- fleet (farm office) ------------------------------------------------------------------
-  # The discovery server every participant is a client of. Started first on the fleet host.
+  # The discovery server every participant is a client of (address, port, id: the site file).
   - name: discovery
     host: fleet
     executable: ${MANIFEST_DIR}/systemd/ipt-discovery-server.sh
-    env: {IPT_DS_ADDRESS: "${IPT_DS_ADDRESS:-10.77.0.4}", IPT_DS_PORT: "11811", IPT_DS_ID: "0"}
   # Keeps every node reading once and acknowledges it; only then may the bridge and the node forget it.
   - name: node-archive
     host: fleet
     executable: ipt-node-archive
     config: configs/node-archive.yaml
+  # Follows every vehicle, node and mission; web dashboard and JSON API on 127.0.0.1:8780.
+  - name: fleet
+    host: fleet
+    executable: ipt-fleet
+    config: configs/fleet.yaml
+    args: [run]
   # --- gateway (field edge) -------------------------------------------------------------------
   # Node frames from the LoRa modem on a serial port (configs/bridge-mqtt.yaml for ChirpStack).
   - name: bridge

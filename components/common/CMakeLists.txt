@@ -11,7 +11,7 @@ target_include_directories(ipt_service PUBLIC include)
 target_link_libraries(ipt_service PUBLIC PkgConfig::IPT_SYSTEMD)
 
 # ipt_cli: the command-line convention and logging shared by every executable (no DDS).
-add_library(ipt_cli STATIC src/cli.cpp src/log.cpp src/shutdown.cpp)
+add_library(ipt_cli STATIC src/cli.cpp src/log.cpp src/shutdown.cpp src/site.cpp)
 target_include_directories(ipt_cli PUBLIC include)
 target_compile_definitions(ipt_cli PRIVATE IPT_VERSION_STRING="${IPT_VERSION}" IPT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(ipt_cli PUBLIC ipt_config ipt_service CLI11::CLI11 spdlog::spdlog fmt::fmt Threads::Threads)

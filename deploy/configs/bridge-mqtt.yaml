@@ -9,7 +9,7 @@ bridge:
   responder_id: "bridge-1"
 store:
   # custody store of received, unacknowledged readings
-  path: "/var/lib/ipt/bridge.sqlite"
+  path: "bridge.sqlite"   # relative: in the state folder (the site's IPT_STATE_DIR; the unit's WorkingDirectory)
   # keep acknowledged readings this long to re-ack a node that lost the ack [s] range [60, 3.1536e+07] s
   retention_s: 604800
 transport:

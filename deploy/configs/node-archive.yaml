@@ -2,6 +2,6 @@
 # Every key: ipt-node-archive --print-config.
 archive:
   # SQLite file holding every reading once
-  path: "/var/lib/ipt/node-archive.sqlite"
+  path: "node-archive.sqlite"   # relative: in the state folder (the site's IPT_STATE_DIR; the unit's WorkingDirectory)
   # acker_id of the NodeDataAck this archive sends
   acker_id: "fleet-archive"

@@ -14,7 +14,7 @@ vehicle:
   require_inverter_on: false
 store:
   # the node's persistent flash (readings, counters)
-  path: "/var/lib/ipt/node-1.store"
+  path: "node-1.store"   # relative: in the state folder (the site's IPT_STATE_DIR; the unit's WorkingDirectory)
   # readings already stored at first start [d] range [0, 3650] d
   history_days: 90
   # one soil reading per interval (whole minutes) [s] range [60, 86400] s

@@ -241,10 +241,12 @@
     the default set, prefixed "field:", so a component switches with the option `qos-set field` (or
     IPT_QOS_SET=field) and no code change.
   
-    Discovery goes through a Fast DDS discovery server (`fastdds discovery -i 0 -l <ip> -p 11811`).
-    The address below is the fleet host of deploy/field.yaml (10.77.0.4): change it in one place,
-    the RemoteServer locator of field:ipt_participant, for another site. The tests copy this file
-    and substitute it.
+    Discovery goes through a Fast DDS discovery server on the fleet host (deploy/systemd/
+    ipt-discovery-server.sh, started by deploy/field.yaml and ipt-discovery.service). Its address
+    and port come from the site file (IPT_DS_ADDRESS, IPT_DS_PORT of deploy/site.env, exported by
+    the option site): every participant replaces the RemoteServer locator below with them when it is
+    created (components/common/src/dds.cpp), and refuses to start (78) when they are missing or
+    unroutable. The 10.77.0.4:11811 below is only the placeholder; this file needs no per-site edit.
   
     Numbers were chosen for a link that loses ~30 % of datagrams in bursts, with a round trip of a
     few ms to a few hundred ms: the repair of a lost sample costs about one heartbeat period plus one
@@ -280,6 +282,7 @@
           <discoveryServersList>
             <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
               <metatrafficUnicastLocatorList>
+                <!-- replaced by IPT_DS_ADDRESS:IPT_DS_PORT of the site file -->
                 <locator><udpv4><address>10.77.0.4</address><port>11811</port></udpv4></locator>
               </metatrafficUnicastLocatorList>
             </RemoteServer>

@@ -1,5 +1,7 @@
 #!/bin/sh
-# Fast DDS discovery server of the field deployment (fleet host). Configured by environment:
+# Fast DDS discovery server of the field deployment (fleet host). Configured by the site file
+# (--site FILE or IPT_SITE_FILE, as ipt-launch --site passes it; deploy/site.env), else by the
+# same variables in the environment (the unit's EnvironmentFile=/etc/ipt/site.env):
 #   IPT_DS_ADDRESS (listen address, required: one of this host's addresses), IPT_DS_PORT (11811),
 #   IPT_DS_ID (0: GUID prefix 44.53.00.5f.45.50.52.4f.53.49.4d.41, the one of
 #   field:ipt_participant in qos/profiles.xml), IPT_DOMAIN_ID (0; or --domain N, as ipt-launch
@@ -9,16 +11,40 @@
 # is described by a generated XML profile instead: metatraffic on IPT_DS_ADDRESS:IPT_DS_PORT,
 # user traffic on IPT_DS_ADDRESS:7411 + 250 x domain, no multicast locator, UDPv4 only, 1400-byte
 # datagrams (as transport field_udp of qos/profiles.xml). Exit 78 on a bad setting.
-domain=${IPT_DOMAIN_ID:-0}
+fail() { echo "ipt-discovery-server: invalid config: $*" >&2; exit 78; }
+site=${IPT_SITE_FILE:-}
+domain_arg=
 while [ $# -gt 0 ]; do
   case $1 in
-    --domain) domain=${2:-}; shift ;;
-    --domain=*) domain=${1#--domain=} ;;
+    --domain) domain_arg=${2:-}; shift ;;
+    --domain=*) domain_arg=${1#--domain=} ;;
+    --site) site=${2:-}; shift ;;
+    --site=*) site=${1#--site=} ;;
   esac
   shift
 done
-fail() { echo "ipt-discovery-server: invalid config: $*" >&2; exit 78; }
-[ -n "${IPT_DS_ADDRESS:-}" ] || fail "IPT_DS_ADDRESS is not set: set it to the fleet host's address on the field network"
+# The site file's discovery keys, read as text (never sourced); ipt-launch and the components
+# validate the whole file with the same rules (components/common/src/site.cpp).
+if [ -n "$site" ]; then
+  [ -r "$site" ] || fail "site file $site cannot be read"
+  n=0
+  while IFS= read -r line || [ -n "$line" ]; do
+    n=$((n + 1))
+    case $line in ''|'#'*) continue ;; esac
+    key=${line%%=*}; value=${line#*=}
+    case $value in \"*\") value=${value#\"}; value=${value%\"} ;; \'*\') value=${value#\'}; value=${value%\'} ;; esac
+    case $key in
+      IPT_DS_ADDRESS) IPT_DS_ADDRESS=$value ;;
+      IPT_DS_PORT) IPT_DS_PORT=$value ;;
+      IPT_DS_ID) IPT_DS_ID=$value ;;
+      IPT_DOMAIN_ID) IPT_DOMAIN_ID=$value ;;
+      IPT_QOS_SET|IPT_VEHICLE_ID|IPT_STATE_DIR|IPT_LOG_DIR|IPT_SEC_DIR) ;;
+      *) fail "$site:$n: unknown key '$key'" ;;
+    esac
+  done < "$site"
+fi
+domain=${domain_arg:-${IPT_DOMAIN_ID:-0}}
+[ -n "${IPT_DS_ADDRESS:-}" ] || fail "IPT_DS_ADDRESS is not set: set it in the site file (${site:-/etc/ipt/site.env}) to the fleet host's address on the field network"
 port=${IPT_DS_PORT:-11811}
 id=${IPT_DS_ID:-0}
 case $domain in ''|*[!0-9]*) fail "domain '$domain': expected 0..232" ;; esac

@@ -38,3 +38,11 @@ add_test(NAME common_systemd_sandbox_units_run
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd_sandbox_test.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} 128 11928)
 set_tests_properties(common_systemd_sandbox_units_run PROPERTIES TIMEOUT 180 LABELS "system;root"
                      SKIP_RETURN_CODE 77)
+
+# The site file (deploy/site.env): parser (tier 1), and every executable, the launcher and the
+# discovery-server wrapper refusing a bad one with 78 (tier 3; the unroutable-server case needs
+# root for a network namespace without routes, skipped otherwise). Domain 129.
+ipt_gtest(test_common_site SOURCES site_test.cpp LIBS ipt_cli LABELS unit)
+add_test(NAME common_site_file_refusals
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/site_file_test.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} 129)
+set_tests_properties(common_site_file_refusals PROPERTIES TIMEOUT 120 LABELS "component")

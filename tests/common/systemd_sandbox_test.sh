@@ -85,7 +85,10 @@ d=$src/deploy/configs
 sed -e "s#<address>10.77.0.4</address><port>11811</port>#<address>127.0.0.1</address><port>$ds_port</port>#" \
     -e 's#<transport_id>field_udp</transport_id>#&<interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>#' \
     "$src/deploy/qos/profiles.xml" > "$work/cfg/profiles.xml"
-printf 'IPT_DOMAIN_ID=%s\nIPT_DS_ADDRESS=127.0.0.1\nIPT_DS_PORT=%s\n' "$domain" "$ds_port" > "$work/cfg/ipt.env"
+# The site file every unit reads (EnvironmentFile= and IPT_SITE_FILE): deploy/site.env, pointed at
+# the loopback discovery server and this test's domain.
+sed -e "s/^IPT_DOMAIN_ID=.*/IPT_DOMAIN_ID=$domain/" -e "s/^IPT_DS_ADDRESS=.*/IPT_DS_ADDRESS=127.0.0.1/" \
+    -e "s/^IPT_DS_PORT=.*/IPT_DS_PORT=$ds_port/" "$src/deploy/site.env" > "$work/cfg/site.env"
 sed 's#port: "/dev/ttyUSB0"#port: "/run/ipt/grbl"#' "$d/actuator-grbl.yaml" > "$work/cfg/ipt-actuator.yaml"
 printf 'store:\n  path: "/var/lib/ipt/bridge.sqlite"\ntransport:\n  backend: "serial"\n  serial_port: "/run/ipt/lora-modem"\ndds:\n  required_acker: "fleet-archive"\n' \
   > "$work/cfg/ipt-bridge.yaml"

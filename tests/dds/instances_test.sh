@@ -22,10 +22,8 @@ trap cleanup EXIT
 # Is this set's participant a discovery-server client?
 if sed -n "/profile_name=\"$participant/,/<\/participant>/p" "$profiles" | grep -q "<discoveryProtocol>CLIENT</discoveryProtocol>"; then
   command -v fastdds >/dev/null || { echo "SKIP: fastdds (fastdds-tools) not installed"; exit 77; }
-  sed -e "s|<address>[0-9.]*</address><port>11811</port>|<address>127.0.0.1</address><port>$port</port>|" \
-      "$profiles" > "$work/profiles.xml"
-  grep -q "<port>$port</port>" "$work/profiles.xml" || { echo "cannot rewrite the discovery server locator"; exit 1; }
-  profiles="$work/profiles.xml"
+  # The clients take the server's address from the site variables (as a site file exports them).
+  export IPT_DS_ADDRESS=127.0.0.1 IPT_DS_PORT=$port
   timeout 80 fastdds discovery -i 0 -l 127.0.0.1 -p "$port" > "$work/server.log" 2>&1 & pids+=($!)
   sleep 1
 fi

@@ -58,10 +58,11 @@ if(TARGET ipt-dds-probe)
   set_tests_properties(field_netns_no_multicast PROPERTIES TIMEOUT 120 LABELS "field;root" SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE)
 endif()
-if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive AND TARGET ipt-mission)
+if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive AND TARGET ipt-mission AND TARGET ipt-fleet
+   AND TARGET ipt-launch)
+  # docs/field-link.md's "Try it with the twins" lines, read from the doc and run in 4 namespaces.
   add_test(NAME field_netns_mission
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_mission_test.sh ${_field_bin}
-            ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml 85)
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_mission_test.sh ${_field_bin} 85)
   set_tests_properties(field_netns_mission PROPERTIES TIMEOUT 600 LABELS "field;root" SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE)
 endif()

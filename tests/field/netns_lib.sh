@@ -13,8 +13,10 @@ netns_require() {
 NETNS_HOSTS=(vehicle gantry gateway fleet)
 netns_init() {
   NETNS_TAG="ipf${DOMAIN}"   # interface names are at most 15 characters
-  NETNS_NET="10.177.${DOMAIN}"
+  NETNS_NET="${NETNS_NET:-10.177.${DOMAIN}}"   # the mission test uses deploy/site.env's 10.77.0
   declare -gA NETNS_ADDR=([vehicle]=$NETNS_NET.1 [gantry]=$NETNS_NET.2 [gateway]=$NETNS_NET.3 [fleet]=$NETNS_NET.4)
+  # The discovery server's address for every participant of set "field" (a site file's IPT_DS_ADDRESS).
+  export IPT_DS_ADDRESS="${NETNS_ADDR[fleet]}"
 }
 ns() { echo "${NETNS_TAG}-$1"; }
 in_ns() { local h=$1; shift; ip netns exec "$(ns "$h")" "$@"; }

@@ -11,6 +11,7 @@
 #include <iterator>
 
 #include "ipt/common/log.hpp"
+#include "ipt/common/site.hpp"
 
 #ifndef IPT_VERSION_STRING
 #define IPT_VERSION_STRING "0.0.0"
@@ -77,6 +78,10 @@ Program::Program(std::string name, std::string description, const config::Schema
   }
   app_->add_option("--domain", options_.domain_id, "DDS domain id (env IPT_DOMAIN_ID)")
       ->check(CLI::Range(0, 232));
+  if (const char* env = std::getenv("IPT_SITE_FILE"); env && *env) options_.site_path = env;
+  app_->add_option("--site", options_.site_path,
+                   "Site file (KEY=VALUE: domain, QoS set, discovery server, vehicle id, state and log "
+                   "folders; deploy/site.env) read before the config; flags win over it (env IPT_SITE_FILE)");
 }
 
 int Program::run(int argc, char** argv, const std::function<int(const Context&)>& body) {
@@ -94,6 +99,23 @@ int Program::run(int argc, char** argv, const std::function<int(const Context&)>
   } catch (const std::exception& e) {
     std::cerr << name_ << ": " << e.what() << "\n";
     return kExitUsage;
+  }
+  if (!options_.site_path.empty()) {
+    // The deployment's shared settings: over the environment, under this command line's flags.
+    try {
+      const site::Site st = site::load_file(options_.site_path);
+      if (app_->count("--domain") == 0) options_.domain_id = st.domain_id;
+      if (app_->count("--qos-set") == 0) options_.qos_set = st.qos_set;
+      site_vehicle_id_ = st.vehicle_id;
+      for (const auto& [k, v] : st.env()) setenv(k.c_str(), v.c_str(), 1);
+      setenv("IPT_DOMAIN_ID", std::to_string(options_.domain_id).c_str(), 1);
+      setenv("IPT_QOS_SET", options_.qos_set.c_str(), 1);
+      spdlog::debug("site file {}: domain {}, QoS set '{}', discovery server {}:{}", st.path, options_.domain_id,
+                    options_.qos_set, st.ds_address.empty() ? "-" : st.ds_address, st.ds_port);
+    } catch (const config::ConfigError& e) {
+      spdlog::critical("invalid config: {}", e.what());
+      return kExitConfig;
+    }
   }
   options_.profiles_path = resolve_profiles_path(options_.profiles_path);
   if (const std::string err = qos_set_error(options_.qos_set); !err.empty()) {
@@ -120,6 +142,8 @@ int Program::run(int argc, char** argv, const std::function<int(const Context&)>
   try {
     cfg = options_.config_path.empty() ? config::Config::defaults(schema)
                                        : config::Config::load_file(schema, options_.config_path);
+    // The site's vehicle is every component's vehicle_id, unless --set says otherwise.
+    if (!site_vehicle_id_.empty() && schema.find("vehicle_id") != nullptr) cfg->set_from_text("vehicle_id", site_vehicle_id_);
     for (const std::string& kv : overrides_) {
       const auto eq = kv.find('=');
       if (eq == std::string::npos) throw config::ConfigError("--set '" + kv + "': expected KEY=VALUE");

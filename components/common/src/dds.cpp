@@ -5,6 +5,10 @@
 #include <cstdlib>
 #include <set>
 
+#include <fastrtps/utils/IPLocator.h>
+
+#include "ipt/common/site.hpp"
+
 namespace ipt::dds {
 
 using eprosima::fastrtps::types::ReturnCode_t;
@@ -35,6 +39,44 @@ void expand_property_env(fdds::DomainParticipantQos& qos, const std::string& pro
     }
   }
 }
+// A discovery-server client (set "field") takes the server's address from the site file
+// (IPT_DS_ADDRESS, IPT_DS_PORT; exported by --site, or the environment), not from the XML: one
+// profiles file serves every site. Missing, malformed or unroutable: a configuration error naming it.
+void apply_discovery_server(fdds::DomainParticipantQos& qos, const std::string& profile) {
+  auto& disc = qos.wire_protocol().builtin.discovery_config;
+  if (disc.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT &&
+      disc.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::SUPER_CLIENT) {
+    return;
+  }
+  const char* address = std::getenv("IPT_DS_ADDRESS");
+  if (address == nullptr || *address == '\0') {
+    throw config::ConfigError("participant profile '" + profile +
+                              "' is a discovery-server client: the discovery server's address is not set "
+                              "(IPT_DS_ADDRESS in the site file given with --site, or in the environment)");
+  }
+  if (const std::string e = site::ipv4_error(address); !e.empty()) {
+    throw config::ConfigError("IPT_DS_ADDRESS (discovery server): " + e);
+  }
+  int port = 11811;
+  if (const char* p = std::getenv("IPT_DS_PORT"); p != nullptr && *p != '\0') {
+    char* end = nullptr;
+    const long v = std::strtol(p, &end, 10);
+    if (*end != '\0' || v < 1 || v > 65535) throw config::ConfigError(std::string("IPT_DS_PORT '") + p + "': expected 1..65535");
+    port = static_cast<int>(v);
+  }
+  if (const std::string e = site::route_error(address, port); !e.empty()) {
+    throw config::ConfigError(std::string("discovery server ") + address + ":" + std::to_string(port) +
+                              " (IPT_DS_ADDRESS, IPT_DS_PORT) is unreachable from this host: " + e);
+  }
+  for (auto& server : disc.m_DiscoveryServers) {
+    eprosima::fastrtps::rtps::LocatorList_t list;
+    eprosima::fastrtps::rtps::Locator_t loc(static_cast<uint32_t>(port));
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, address);
+    list.push_back(loc);
+    server.metatrafficUnicastLocatorList = list;
+  }
+  spdlog::debug("participant profile '{}': discovery server {}:{}", profile, address, port);
+}
 }  // namespace
 
 void load_profiles(const std::string& path) {
@@ -63,6 +105,7 @@ Participant::Participant(const std::string& profiles_path, int domain_id, const 
                               profiles_path + (qos_set.empty() ? std::string() : " (QoS set '" + qos_set + "')"));
   }
   expand_property_env(qos, participant_profile);
+  apply_discovery_server(qos, participant_profile);
   qos.name(name);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
   if (participant_ == nullptr) {

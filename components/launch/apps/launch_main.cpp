@@ -1,7 +1,7 @@
 // ipt-launch: starts and supervises the components of one host from a launch manifest.
 //   ipt-launch deploy/sim-local.yaml [--host local] [--until mission] [--domain 30]
 //              [--only a,b | --exclude a,b] [--config-for NAME=FILE] [--arg NAME=ARG] [--user NAME]
-//              [--dry-run]
+//              [--site /etc/ipt/site.env] [--dry-run]
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "ipt/common/cli.hpp"
+#include "ipt/common/site.hpp"
 #include "ipt/launch/manifest.hpp"
 #include "ipt/launch/supervisor.hpp"
 
@@ -74,6 +75,8 @@ void print_plan(const ipt::launch::ChildPlan& p) {
   for (std::size_t i = 0; i < p.env.size(); ++i) {
     std::cout << "  env:     " << p.env[i].first << "=" << p.env[i].second << "  (" << p.env_origin[i] << ")\n";
   }
+  if (!p.cwd.empty()) std::cout << "  folder:  " << p.cwd << "  (IPT_STATE_DIR of the site file)\n";
+  if (!p.log_file.empty()) std::cout << "  log:     " << p.log_file << "  (IPT_LOG_DIR of the site file)\n";
   if (!p.extra_args.empty()) {
     std::cout << "  --arg:  ";
     for (const auto& a : p.extra_args) std::cout << " " << shell_quote(a);
@@ -127,6 +130,14 @@ int main(int argc, char** argv) {
     if (app.count("--domain") > 0 || std::getenv("IPT_DOMAIN_ID") != nullptr) opts.domain_id = ctx.options.domain_id;
     if (app.count("--log-level") > 0) opts.log_level = ctx.options.log_level;
     if (app.count("--qos-set") > 0) opts.qos_set = ctx.options.qos_set;  // IPT_QOS_SET is inherited anyway
+    if (!ctx.options.site_path.empty()) {
+      // Already validated by the Program (78 on a bad one); the launcher needs its folders.
+      const ipt::site::Site site = ipt::site::load_file(ctx.options.site_path);
+      opts.site_file = std::filesystem::absolute(ctx.options.site_path).string();
+      opts.cwd = site.state_dir;
+      opts.chdir_children = true;
+      opts.log_dir = site.log_dir;
+    }
     opts.until = until;
     opts.user = user;
     if (std::error_code ec; std::filesystem::exists(manifest.dir + "/systemd/ipt.sysusers.conf", ec)) {

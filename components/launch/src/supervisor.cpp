@@ -43,6 +43,7 @@ struct Supervisor::Child {
   bool final{false};        // ended and will not be restarted
   int exit_code{0};         // 128 + signal when killed
   double restart_at_s{-1};  // monotonic time of a pending restart
+  FILE* log{nullptr};       // <log_dir>/<name>.log, opened at the first start
 };
 
 Supervisor::Supervisor(std::vector<ComponentSpec> components, SupervisorOptions options)
@@ -93,6 +94,8 @@ std::optional<RunAs> Supervisor::resolve_user(const ComponentSpec& c) const {
 
 Supervisor::~Supervisor() {
   for (auto& c : children_) {
+    if (c.log) std::fclose(c.log);
+    c.log = nullptr;
     for (int& f : c.fd) {
       if (f >= 0) close(f);
       f = -1;
@@ -132,6 +135,8 @@ ChildPlan Supervisor::plan(const Child& c) const {
   p.stop_timeout_s = c.spec.stop_timeout_s;
   p.run_as = c.run_as;
   p.state = state_files(c.spec.name, p.config, p.argv, options_.cwd);
+  if (options_.chdir_children) p.cwd = options_.cwd;
+  if (!options_.log_dir.empty()) p.log_file = (fs::path(options_.log_dir) / (c.spec.name + ".log")).string();
   auto set = [&p](const std::string& k, const std::string& v, const char* origin) {
     for (std::size_t i = 0; i < p.env.size(); ++i) {
       if (p.env[i].first == k) {
@@ -153,6 +158,7 @@ ChildPlan Supervisor::plan(const Child& c) const {
   // The environment, not an argument: every ipt executable reads IPT_QOS_SET, and a child that
   // is not one (a shell, a broker) is not handed an option it does not know.
   if (!options_.qos_set.empty()) set("IPT_QOS_SET", options_.qos_set, "--qos-set");
+  if (!options_.site_file.empty()) set("IPT_SITE_FILE", options_.site_file, "--site");
   return p;
 }
 
@@ -175,6 +181,20 @@ StateCheck Supervisor::check_state(bool create) const {
     StateCheck one = check_state_dirs(p.state, writer, owner, create);
     all.notes.insert(all.notes.end(), one.notes.begin(), one.notes.end());
     all.problems.insert(all.problems.end(), one.problems.begin(), one.problems.end());
+    // The site's folders: the state folder the child starts in (written by the child) and its log
+    // file (written by the launcher itself).
+    if (!p.cwd.empty()) {
+      StateCheck st = check_state_dirs({{c.spec.name, "IPT_STATE_DIR", (fs::path(p.cwd) / ".").string(), options_.site_file}},
+                                       writer, owner, create);
+      all.notes.insert(all.notes.end(), st.notes.begin(), st.notes.end());
+      all.problems.insert(all.problems.end(), st.problems.begin(), st.problems.end());
+    }
+    if (!p.log_file.empty()) {
+      StateCheck lg = check_state_dirs({{c.spec.name, "IPT_LOG_DIR", p.log_file, options_.site_file}}, self,
+                                       geteuid() == 0 ? ipt : std::nullopt, create);
+      all.notes.insert(all.notes.end(), lg.notes.begin(), lg.notes.end());
+      all.problems.insert(all.problems.end(), lg.problems.begin(), lg.problems.end());
+    }
   }
   return all;
 }
@@ -202,6 +222,11 @@ void Supervisor::start(Child& c) {
     // After the uid change, which clears the parent-death signal.
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(1);  // launcher died between fork and prctl
+    if (!p.cwd.empty() && chdir(p.cwd.c_str()) != 0) {
+      const std::string msg = "cannot enter the state folder " + p.cwd + ": " + std::strerror(errno) + "\n";
+      (void)!write(err[1], msg.data(), msg.size());
+      _exit(kExitConfig);
+    }
     dup2(out[1], STDOUT_FILENO);
     dup2(err[1], STDERR_FILENO);
     close(out[0]); close(out[1]); close(err[0]); close(err[1]);
@@ -233,6 +258,10 @@ void Supervisor::start(Child& c) {
   set_nonblocking(c.fd[1]);
   c.pid = pid;
   c.restart_at_s = -1;
+  if (!p.log_file.empty() && c.log == nullptr) {
+    c.log = std::fopen(p.log_file.c_str(), "ae");
+    if (c.log == nullptr) spdlog::error("{}: cannot append to {}: {}", c.spec.name, p.log_file, std::strerror(errno));
+  }
   std::string line;
   for (const auto& a : argv_s) line += (line.empty() ? "" : " ") + a;
   spdlog::info("started {} (pid {}{}): {}", c.spec.name, pid, p.run_as ? ", user " + p.run_as->name : "", line);
@@ -244,13 +273,16 @@ void Supervisor::emit(Child& c, int stream, bool flush_partial) {
   std::size_t start = 0;
   for (std::size_t nl; (nl = buf.find('\n', start)) != std::string::npos; start = nl + 1) {
     std::fprintf(out, "[%s] %.*s\n", c.spec.name.c_str(), static_cast<int>(nl - start), buf.data() + start);
+    if (c.log) std::fprintf(c.log, "%.*s\n", static_cast<int>(nl - start), buf.data() + start);
   }
   buf.erase(0, start);
   if (flush_partial && !buf.empty()) {
     std::fprintf(out, "[%s] %s\n", c.spec.name.c_str(), buf.c_str());
+    if (c.log) std::fprintf(c.log, "%s\n", buf.c_str());
     buf.clear();
   }
   std::fflush(out);
+  if (c.log) std::fflush(c.log);
 }
 
 void Supervisor::pump(int timeout_ms) {

@@ -8,6 +8,8 @@
 //                            (multi-host, discovery server); env IPT_QOS_SET
 //   --log-level LEVEL        trace | debug | info | warn | error | off
 //   --domain N               DDS domain id (default 0 or $IPT_DOMAIN_ID)
+//   --site FILE              the deployment's site file (ipt/common/site.hpp; env IPT_SITE_FILE):
+//                            domain, QoS set, discovery server, vehicle id; flags win over it
 //   --print-config           print every parameter (default, range, unit) as YAML, exit 0
 //   --set KEY=VALUE          override one config key after the file (repeatable, validated)
 //
@@ -37,6 +39,7 @@ struct StandardOptions {
   std::string qos_set;        // profile set in that file ("" = default); see ipt::dds::Participant
   std::string log_level{"info"};
   int domain_id{0};
+  std::string site_path;      // --site / IPT_SITE_FILE; empty: none
 };
 
 struct Context {
@@ -62,6 +65,7 @@ class Program {
   StandardOptions options_;
   std::vector<std::string> overrides_;  // --set KEY=VALUE, applied in order after the file
   bool print_config_{false};
+  std::string site_vehicle_id_;         // the site file's IPT_VEHICLE_ID (empty: none)
 };
 
 // Resolves the profiles file: explicit path, else $FASTRTPS_DEFAULT_PROFILES_FILE, else the

@@ -43,6 +43,8 @@ struct ChildPlan {
   double stop_timeout_s{5.0};
   std::optional<RunAs> run_as;   // set: the child takes this user's ids after fork
   std::vector<StateFile> state;  // files it writes, from its config and --set arguments
+  std::string cwd;               // non-empty: the child starts in this folder (the site's state folder)
+  std::string log_file;          // non-empty: its output is also appended here (the site's log folder)
 };
 
 struct SupervisorOptions {
@@ -56,6 +58,11 @@ struct SupervisorOptions {
   // oneself does (78) when asked here, and is ignored with a warning when the manifest asks.
   std::string user;
   std::string cwd;               // the children's folder (relative state paths); empty = ours
+  // --site: the site file every child gets as IPT_SITE_FILE; the children start in its state
+  // folder (as the units' WorkingDirectory=) and their output is appended to <log_dir>/<name>.log.
+  std::string site_file;
+  bool chdir_children{false};    // children start in `cwd` (else they inherit the launcher's folder)
+  std::string log_dir;           // non-empty: per-child log files
   std::string sysusers_file;     // named in the fix when the user is missing (ipt.sysusers.conf)
   std::map<std::string, std::vector<std::string>> extra_args;  // per component, appended
   std::map<std::string, std::string> config_overrides;         // per component: replaces config
