@@ -94,5 +94,19 @@ grep -qxF "$line" "$work/log/show.log" 2>/dev/null && ok "its output is appended
   fail "log file: $(cat "$work/log/show.log" 2>&1)"
 [ "$(stat -c %a "$work/state")" = 750 ] && ok "state folder created 0750" || fail "state folder mode $(stat -c %a "$work/state")"
 
+# deploy/field.yaml runs its components as ipt when the launcher is root (user: ipt), like the units.
+if [ "$(id -u)" = 0 ]; then
+  printf 'IPT_DOMAIN_ID=%s\nIPT_DS_ADDRESS=127.0.0.1\nIPT_STATE_DIR=%s/fstate\n' "$domain" "$work" > "$work/field.env"
+  out=$(timeout 20 "$bin/ipt-launch" "$src/deploy/field.yaml" --host fleet --site "$work/field.env" --dry-run 2>&1); rc=$?
+  if id ipt >/dev/null 2>&1; then
+    [ "$rc" = 0 ] && grep -q "^  user:    ipt (uid" <<< "$out" && ok "field.yaml as root: every component runs as ipt" ||
+      fail "field.yaml as root: exit $rc: $(tail -n 3 <<< "$out")"
+  else
+    [ "$rc" = 78 ] && grep -qF "user: ipt: no such user; create it with: systemd-sysusers" <<< "$out" &&
+      ok "field.yaml as root without the ipt account: exit 78 with the command that creates it" ||
+      fail "field.yaml as root, no ipt: exit $rc: $(tail -n 3 <<< "$out")"
+  fi
+fi
+
 [ $fails -eq 0 ] && echo "site file: PASS" || echo "site file: FAIL ($fails)"
 [ $fails -eq 0 ]

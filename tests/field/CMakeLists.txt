@@ -45,8 +45,7 @@ if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
 endif()
 if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
   add_test(NAME field_netns_outage
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_test.sh ${_field_bin}
-            ${CMAKE_SOURCE_DIR}/deploy/qos/profiles.xml 84 60)
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/field_netns_test.sh ${_field_bin} 84 60)
   set_tests_properties(field_netns_outage PROPERTIES TIMEOUT 200 LABELS "field;root" SKIP_RETURN_CODE 77
                        RUN_SERIAL TRUE)
 endif()

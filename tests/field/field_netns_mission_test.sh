@@ -41,9 +41,7 @@ rc=0
 fail() { field_log "FAIL: $*"; rc=1; }
 
 # The site file as shipped decides the network: the fleet host is its IPT_DS_ADDRESS.
-ds=$(sed -n 's/^IPT_DS_ADDRESS=//p' "$root/deploy/site.env")
-[ "${ds##*.}" = 4 ] || { field_log "deploy/site.env: IPT_DS_ADDRESS $ds: this test puts the fleet host at .4"; exit 1; }
-NETNS_NET=${ds%.*}
+netns_use_site "$root"
 netns_init
 FIELD_WORK=$(mktemp -d /tmp/ipt-field-mission-XXXXXX)
 trap 'field_cleanup; netns_teardown; [ "${KEEP:-0}" = 1 ] || rm -rf "$FIELD_WORK"' EXIT
@@ -98,8 +96,7 @@ print(*( (m[0]["phase"], m[0]["records_collected"], m[0]["duration_s"], m[0]["er
 # Step "all": the site file on every host (then the per-namespace folders).
 for h in "${NETNS_HOSTS[@]}"; do
   in_host "$h" "$(step_cmd "${steps[0]}" "$h")" || { field_log "$h: '${steps[0]}' failed"; exit 1; }
-  sed -i -e "s#^IPT_STATE_DIR=.*#IPT_STATE_DIR=$FIELD_WORK/$h/state#" -e "s#^IPT_LOG_DIR=.*#IPT_LOG_DIR=$FIELD_WORK/$h/log#" \
-      "$FIELD_WORK/$h/etc/site.env"
+  netns_site_folders "$h"
 done
 for h in fleet gateway gantry vehicle; do launch "$h"; done
 
@@ -178,7 +175,7 @@ created=$(node_created "$(store "$c")")
 ( missionctl "node-$c" "$FIELD_WORK/missionctl-C.out" 400 ) &
 mc_pid=$!
 sleep 3
-bpid=$(sed -n 's/.*started bridge (pid \([0-9]*\).*/\1/p' "$FIELD_WORK/launch-gateway.log" | tail -n 1)
+bpid=$(netns_launched_pid "$FIELD_WORK/launch-gateway.log" bridge)
 [ -n "$bpid" ] && kill -KILL "$bpid" && field_log "run C: bridge (pid $bpid) killed" || fail "run C: no bridge pid in the gateway launcher's log"
 field_wait 15 bash -c "[ \$(grep -c 'started bridge (pid' '$FIELD_WORK/launch-gateway.log') -ge 2 ]" ||
   fail "run C: ipt-launch did not restart the bridge"

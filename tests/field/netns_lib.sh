@@ -72,3 +72,20 @@ netns_cut() {
 
 # The profiles file with the "field" set's discovery server at the fleet namespace's address.
 netns_profiles() { sed "s/10\.77\.0\.4/${NETNS_ADDR[fleet]}/" "$1" > "$2"; }
+
+# --- the documented path: deploy/site.env and ipt-launch per namespace -----------------------------
+# netns_use_site ROOT: the namespaces get deploy/site.env's network (fleet = its IPT_DS_ADDRESS,
+# which must end in .4). Call before netns_init.
+netns_use_site() {
+  local ds; ds=$(sed -n 's/^IPT_DS_ADDRESS=//p' "$1/deploy/site.env")
+  [ "${ds##*.}" = 4 ] || { field_log "deploy/site.env: IPT_DS_ADDRESS '$ds': the namespaces put the fleet host at .4"; exit 1; }
+  NETNS_NET=${ds%.*}
+}
+# netns_site_folders HOST: the host's copy of the site file ($FIELD_WORK/HOST/etc/site.env) with
+# its state and log folders in $FIELD_WORK/HOST (the namespaces share one file system).
+netns_site_folders() {
+  sed -i -e "s#^IPT_STATE_DIR=.*#IPT_STATE_DIR=$FIELD_WORK/$1/state#" -e "s#^IPT_LOG_DIR=.*#IPT_LOG_DIR=$FIELD_WORK/$1/log#" \
+      "$FIELD_WORK/$1/etc/site.env"
+}
+# netns_launched_pid LAUNCHER_LOG COMPONENT: pid of the component's newest start by ipt-launch.
+netns_launched_pid() { sed -n "s/.*started $2 (pid \([0-9]*\).*/\1/p" "$1" | tail -n 1; }
