@@ -13,12 +13,14 @@ defaults:
   profiles: qos/profiles.xml
   env: {IPT_QOS_SET: field}
   stop_timeout_s: 5
-  restart: {policy: on-failure, max_restarts: 10, delay_s: 2}
+  restart: {policy: on-failure, max_restarts: 10, delay_s: 2, max_delay_s: 30, stable_s: 60}
+  watchdog_s: 10
 components:
   # --- fleet --------------------------------------------------------------------------------
   - name: discovery
     host: fleet
     executable: ${MANIFEST_DIR}/systemd/ipt-discovery-server.sh
+    watchdog_s: 0   # fastdds does not speak sd_notify (ipt-discovery.service is Type=exec)
   - name: node-archive
     host: fleet
     executable: ipt-node-archive

@@ -15,13 +15,16 @@ defaults:
   env: {IPT_QOS_SET: field}   # its "field" set: discovery-server client, UDP only, tuned field roles
   user: ipt                   # started as root: every component runs as ipt, like the units' User=ipt
   stop_timeout_s: 5
-  restart: {policy: on-failure, max_restarts: 10, delay_s: 2}   # never after exit 78/64
+  # Never after exit 78/64; 2, 4, 8 ... 30 s between failures in a row; the budget comes back after 60 s up.
+  restart: {policy: on-failure, max_restarts: 10, delay_s: 2, max_delay_s: 30, stable_s: 60}
+  watchdog_s: 10   # as the units' WatchdogSec=10: a component silent (no WATCHDOG=1) for 10 s is killed and restarted
 components:
   # --- fleet (farm office) ------------------------------------------------------------------
   # The discovery server every participant is a client of (address, port, id: the site file).
   - name: discovery
     host: fleet
     executable: ${MANIFEST_DIR}/systemd/ipt-discovery-server.sh
+    watchdog_s: 0   # fastdds does not speak sd_notify (ipt-discovery.service is Type=exec)
   # Keeps every node reading once and acknowledges it; only then may the bridge and the node forget it.
   - name: node-archive
     host: fleet

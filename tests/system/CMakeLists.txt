@@ -19,6 +19,8 @@ ipt_system_test(system_fault_grbl_alarm fault_grbl_alarm_test.sh 63 200)
 # The grbl mission homing to the far corner ($23=0, soft limits on).
 ipt_system_test(system_mission_grbl_far_home mission_grbl_far_home_test.sh 77 200)
 ipt_system_test(system_launch_supervision launch_supervision_test.sh 67 60)
+# Restart backoff, budget reset after a stable run, the sd_notify watchdog (a frozen child is killed).
+ipt_system_test(system_launch_watchdog_backoff launch_watchdog_backoff_test.sh 78 90)
 # Root: state folders created for the service user (or refused with the fix), children as that user.
 ipt_system_test(system_launch_state_dirs_user launch_state_dirs_test.sh 76 60)
 set_tests_properties(system_launch_state_dirs_user PROPERTIES SKIP_RETURN_CODE 77 LABELS "system;orchestration;root")

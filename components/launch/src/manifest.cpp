@@ -19,8 +19,8 @@ namespace {
 
 const std::set<std::string> kComponentKeys{"name",    "executable", "args",    "config",
                                            "profiles", "host",       "restart", "env",
-                                           "stop_timeout_s", "user"};
-const std::set<std::string> kRestartKeys{"policy", "max_restarts", "delay_s"};
+                                           "stop_timeout_s", "user", "watchdog_s"};
+const std::set<std::string> kRestartKeys{"policy", "max_restarts", "delay_s", "max_delay_s", "stable_s"};
 
 [[noreturn]] void fail(const std::string& where, const std::string& key, const std::string& value,
                        const std::string& expected) {
@@ -51,10 +51,10 @@ std::string resolve_path(const std::string& p, const std::string& dir) {
 }
 
 void apply_restart(const YAML::Node& n, const std::string& where, RestartSpec& r) {
-  if (!n.IsMap()) fail(where, "restart", YAML::Dump(n), "a map {policy, max_restarts, delay_s}");
+  if (!n.IsMap()) fail(where, "restart", YAML::Dump(n), "a map {policy, max_restarts, delay_s, max_delay_s, stable_s}");
   for (const auto& kv : n) {
     const std::string k = kv.first.as<std::string>();
-    if (kRestartKeys.count(k) == 0) fail(where, "restart." + k, YAML::Dump(kv.second), "one of policy, max_restarts, delay_s");
+    if (kRestartKeys.count(k) == 0) fail(where, "restart." + k, YAML::Dump(kv.second), "one of policy, max_restarts, delay_s, max_delay_s, stable_s");
   }
   if (n["policy"]) {
     const std::string p = scalar(n["policy"], where, "restart.policy");
@@ -64,6 +64,11 @@ void apply_restart(const YAML::Node& n, const std::string& where, RestartSpec& r
   }
   if (n["max_restarts"]) r.max_restarts = static_cast<int>(number(n["max_restarts"], where, "restart.max_restarts", 0, 1000));
   if (n["delay_s"]) r.delay_s = number(n["delay_s"], where, "restart.delay_s", 0.0, 3600.0);
+  if (n["max_delay_s"]) r.max_delay_s = number(n["max_delay_s"], where, "restart.max_delay_s", 0.0, 3600.0);
+  if (n["stable_s"]) r.stable_s = number(n["stable_s"], where, "restart.stable_s", 0.1, 86400.0);
+  if (r.max_delay_s < r.delay_s) {
+    fail(where, "restart.max_delay_s", std::to_string(r.max_delay_s), "at least restart.delay_s (" + std::to_string(r.delay_s) + ")");
+  }
 }
 
 void apply_env(const YAML::Node& n, const std::string& where, const std::string& dir,
@@ -83,8 +88,8 @@ void apply(const YAML::Node& n, const std::string& where, const std::string& dir
     const std::string k = kv.first.as<std::string>();
     if (kComponentKeys.count(k) == 0 || (is_defaults && (k == "name" || k == "executable" || k == "args"))) {
       fail(where, k, YAML::Dump(kv.second),
-           is_defaults ? "one of profiles, host, restart, env, stop_timeout_s, config, user"
-                       : "one of name, executable, args, config, profiles, host, restart, env, stop_timeout_s, user");
+           is_defaults ? "one of profiles, host, restart, env, stop_timeout_s, config, user, watchdog_s"
+                       : "one of name, executable, args, config, profiles, host, restart, env, stop_timeout_s, user, watchdog_s");
     }
   }
   if (n["name"]) c.name = scalar(n["name"], where, "name");
@@ -106,6 +111,10 @@ void apply(const YAML::Node& n, const std::string& where, const std::string& dir
     }
   }
   if (n["stop_timeout_s"]) c.stop_timeout_s = number(n["stop_timeout_s"], where, "stop_timeout_s", 0.1, 600.0);
+  if (n["watchdog_s"]) {
+    c.watchdog_s = number(n["watchdog_s"], where, "watchdog_s", 0.0, 3600.0);
+    if (c.watchdog_s > 0 && c.watchdog_s < 0.5) fail(where, "watchdog_s", std::to_string(c.watchdog_s), "0 (off) or at least 0.5 s");
+  }
 }
 
 }  // namespace

@@ -6,10 +6,14 @@
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
+#include <cstddef>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -44,6 +48,9 @@ struct Supervisor::Child {
   int exit_code{0};         // 128 + signal when killed
   double restart_at_s{-1};  // monotonic time of a pending restart
   FILE* log{nullptr};       // <log_dir>/<name>.log, opened at the first start
+  double started_s{-1};     // monotonic time of the current start
+  double kicked_s{-1};      // last WATCHDOG=1 / READY=1
+  bool armed{false};        // the first notification arrived: the watchdog runs from then on
 };
 
 Supervisor::Supervisor(std::vector<ComponentSpec> components, SupervisorOptions options)
@@ -62,6 +69,7 @@ Supervisor::Supervisor(std::vector<ComponentSpec> components, SupervisorOptions 
     std::error_code ec;
     options_.cwd = fs::current_path(ec).string();
   }
+  open_notify_socket();  // before plans(): the children's NOTIFY_SOCKET names it
 }
 
 std::optional<RunAs> Supervisor::resolve_user(const ComponentSpec& c) const {
@@ -93,6 +101,7 @@ std::optional<RunAs> Supervisor::resolve_user(const ComponentSpec& c) const {
 }
 
 Supervisor::~Supervisor() {
+  if (notify_fd_ >= 0) close(notify_fd_);
   for (auto& c : children_) {
     if (c.log) std::fclose(c.log);
     c.log = nullptr;
@@ -159,6 +168,12 @@ ChildPlan Supervisor::plan(const Child& c) const {
   // is not one (a shell, a broker) is not handed an option it does not know.
   if (!options_.qos_set.empty()) set("IPT_QOS_SET", options_.qos_set, "--qos-set");
   if (!options_.site_file.empty()) set("IPT_SITE_FILE", options_.site_file, "--site");
+  if (c.spec.watchdog_s > 0) {
+    // What systemd gives a unit with WatchdogSec=: the components' ipt::service::Watchdog pings
+    // at half this period.
+    set("NOTIFY_SOCKET", notify_name_, "watchdog_s");
+    set("WATCHDOG_USEC", std::to_string(static_cast<long long>(c.spec.watchdog_s * 1e6)), "watchdog_s");
+  }
   return p;
 }
 
@@ -236,7 +251,11 @@ void Supervisor::start(Child& c) {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     signal(SIGPIPE, SIG_DFL);
-    // The launcher is single-threaded, so setenv after fork is safe here.
+    // The launcher is single-threaded, so setenv after fork is safe here. A notify socket of our
+    // own supervisor (systemd's, when the launcher is a unit) is never the child's.
+    unsetenv("NOTIFY_SOCKET");
+    unsetenv("WATCHDOG_USEC");
+    unsetenv("WATCHDOG_PID");
     for (const auto& [k, v] : p.env) setenv(k.c_str(), v.c_str(), 1);
     std::vector<char*> argv;
     for (const auto& a : argv_s) argv.push_back(const_cast<char*>(a.c_str()));
@@ -258,6 +277,8 @@ void Supervisor::start(Child& c) {
   set_nonblocking(c.fd[1]);
   c.pid = pid;
   c.restart_at_s = -1;
+  c.started_s = c.kicked_s = ipt::time::monotonic_s();
+  c.armed = false;
   if (!p.log_file.empty() && c.log == nullptr) {
     c.log = std::fopen(p.log_file.c_str(), "ae");
     if (c.log == nullptr) spdlog::error("{}: cannot append to {}: {}", c.spec.name, p.log_file, std::strerror(errno));
@@ -296,6 +317,10 @@ void Supervisor::pump(int timeout_ms) {
       }
     }
   }
+  if (notify_fd_ >= 0) {
+    fds.push_back({notify_fd_, POLLIN, 0});
+    owners.emplace_back(nullptr, -1);
+  }
   if (fds.empty()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
     return;
@@ -305,6 +330,10 @@ void Supervisor::pump(int timeout_ms) {
   for (std::size_t i = 0; i < fds.size(); ++i) {
     if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
     auto [c, s] = owners[i];
+    if (c == nullptr) {
+      read_notifications();
+      continue;
+    }
     const ssize_t n = read(fds[i].fd, buf, sizeof buf);
     if (n > 0) {
       c->partial[s].append(buf, static_cast<std::size_t>(n));
@@ -338,12 +367,22 @@ void Supervisor::reap() {
       } else {
         spdlog::info("{} exited with code 0", c.spec.name);
       }
+      const double now = ipt::time::monotonic_s();
+      const double ran_s = c.started_s >= 0 ? now - c.started_s : 0.0;
+      if (failed && c.restarts > 0 && ran_s >= c.spec.restart.stable_s) {
+        // It ran well this time: a crash days later must not find the budget spent long ago.
+        spdlog::info("{} ran {:.0f} s (>= stable_s {:.0f} s) before failing: restart budget and delay reset",
+                     c.spec.name, ran_s, c.spec.restart.stable_s);
+        c.restarts = 0;
+      }
       if (failed && fixable && !ipt::shutdown::requested() &&
           c.spec.restart.policy == RestartPolicy::kOnFailure && c.restarts < c.spec.restart.max_restarts) {
+        // Exponential backoff over failures in a row: delay_s, 2 x, 4 x, ... up to max_delay_s.
+        const double delay = std::min(c.spec.restart.max_delay_s, c.spec.restart.delay_s * std::pow(2.0, c.restarts));
         ++c.restarts;
-        c.restart_at_s = ipt::time::monotonic_s() + c.spec.restart.delay_s;
-        spdlog::warn("restarting {} in {:.1f} s (restart {}/{})", c.spec.name, c.spec.restart.delay_s,
-                     c.restarts, c.spec.restart.max_restarts);
+        c.restart_at_s = now + delay;
+        spdlog::warn("restarting {} in {:.1f} s (restart {}/{})", c.spec.name, delay, c.restarts,
+                     c.spec.restart.max_restarts);
       } else {
         c.final = true;
       }
@@ -395,6 +434,59 @@ void Supervisor::stop_all() {
   }
 }
 
+void Supervisor::open_notify_socket() {
+  if (notify_fd_ >= 0) return;
+  if (std::none_of(children_.begin(), children_.end(), [](const Child& c) { return c.spec.watchdog_s > 0; })) return;
+  notify_fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (notify_fd_ < 0) throw std::runtime_error(std::string("notify socket: ") + std::strerror(errno));
+  // Abstract name (no file to clean up); the sender's pid comes with every datagram (SO_PASSCRED),
+  // so only a child's own notifications count for it.
+  const std::string name = "ipt-launch-" + std::to_string(getpid()) + "-" +
+                           std::to_string(static_cast<long long>(ipt::time::monotonic_s() * 1e6));
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::memcpy(addr.sun_path + 1, name.data(), std::min(name.size(), sizeof addr.sun_path - 2));
+  const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size());
+  const int on = 1;
+  if (bind(notify_fd_, reinterpret_cast<sockaddr*>(&addr), len) != 0 ||
+      setsockopt(notify_fd_, SOL_SOCKET, SO_PASSCRED, &on, sizeof on) != 0) {
+    throw std::runtime_error(std::string("notify socket: ") + std::strerror(errno));
+  }
+  notify_name_ = "@" + name;
+}
+
+void Supervisor::read_notifications() {
+  for (;;) {
+    char buf[4096];
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(ucred))];
+    iovec iov{buf, sizeof buf - 1};
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = recvmsg(notify_fd_, &msg, MSG_DONTWAIT);
+    if (n < 0) return;
+    pid_t sender = -1;
+    for (cmsghdr* cm = CMSG_FIRSTHDR(&msg); cm != nullptr; cm = CMSG_NXTHDR(&msg, cm)) {
+      if (cm->cmsg_level == SOL_SOCKET && cm->cmsg_type == SCM_CREDENTIALS) {
+        ucred cred{};
+        std::memcpy(&cred, CMSG_DATA(cm), sizeof cred);
+        sender = cred.pid;
+      }
+    }
+    const std::string text(buf, static_cast<std::size_t>(n));
+    for (auto& c : children_) {
+      if (c.pid <= 0 || c.pid != sender) continue;
+      if (text.find("WATCHDOG=1") != std::string::npos || text.find("READY=1") != std::string::npos) {
+        if (!c.armed) spdlog::info("{}: watchdog armed ({:.1f} s)", c.spec.name, c.spec.watchdog_s);
+        c.kicked_s = ipt::time::monotonic_s();
+        c.armed = true;
+      }
+    }
+  }
+}
+
 int Supervisor::run() {
   ipt::shutdown::install_handlers();
   signal(SIGPIPE, SIG_IGN);
@@ -410,6 +502,15 @@ int Supervisor::run() {
     const double now = ipt::time::monotonic_s();
     bool all_final = true;
     for (auto& c : children_) {
+      if (c.pid > 0 && c.armed && c.spec.watchdog_s > 0 && now - c.kicked_s > c.spec.watchdog_s) {
+        // As systemd does when WatchdogSec= passes without WATCHDOG=1, except that SIGKILL also
+        // ends a stopped (SIGSTOP) process, which a SIGABRT would not until it is continued.
+        spdlog::error("{} (pid {}): no WATCHDOG=1 for {:.1f} s (watchdog_s {:.1f}): frozen or hung, killing it",
+                      c.spec.name, c.pid, now - c.kicked_s, c.spec.watchdog_s);
+        kill(-c.pid, SIGKILL);
+        kill(c.pid, SIGKILL);
+        c.armed = false;  // once
+      }
       if (c.restart_at_s >= 0 && now >= c.restart_at_s) start(c);
       if (!c.final) all_final = false;
       if (!options_.until.empty() && c.spec.name == options_.until && c.final) {

@@ -41,7 +41,9 @@ enum class RestartPolicy {
 struct RestartSpec {
   RestartPolicy policy{RestartPolicy::kNever};
   int max_restarts{0};
-  double delay_s{1.0};
+  double delay_s{1.0};       // first delay; doubled after each failure in a row, up to max_delay_s
+  double max_delay_s{30.0};
+  double stable_s{60.0};     // a child that ran this long before failing gets its full budget back
 };
 
 struct ComponentSpec {
@@ -54,6 +56,11 @@ struct ComponentSpec {
   RestartSpec restart;
   std::map<std::string, std::string> env;
   double stop_timeout_s{5.0};
+  // > 0: the child must send sd_notify WATCHDOG=1 (or READY=1) at least this often, as a unit's
+  // WatchdogSec= asks; the launcher gives it NOTIFY_SOCKET and WATCHDOG_USEC, and kills (SIGKILL)
+  // and restarts a child that falls silent (frozen, hung loop). Armed by the child's first
+  // notification, so a slow start (GRBL homing before READY) is not a freeze. 0: no check.
+  double watchdog_s{0.0};
   std::string user;  // empty = the launcher's own user; see SupervisorOptions::user
 };
 

@@ -6,7 +6,10 @@
 // launcher's stdout and stderr prefixed with "[name] ".
 //
 // Restart: policy on-failure restarts after a nonzero exit or a death by signal, at most
-// max_restarts times, after delay_s. Never after exit 64 (usage), 78 (invalid config) or 127
+// max_restarts times in a row, after delay_s doubled per failure in a row (up to max_delay_s); a
+// child that ran stable_s before failing gets its budget and first delay back. Liveness: a child
+// with watchdog_s > 0 gets NOTIFY_SOCKET/WATCHDOG_USEC as under systemd and is killed (SIGKILL)
+// and restarted when no WATCHDOG=1 arrives for watchdog_s (a frozen or hung process). Never after exit 64 (usage), 78 (invalid config) or 127
 // (executable not found): restarting cannot fix those.
 //
 // Stop (SIGINT/SIGTERM to the launcher, or the --until component ended): SIGTERM to every child's
@@ -97,9 +100,13 @@ class Supervisor {
   void reap();
   void stop_all();
   void emit(Child& c, int stream, bool flush_partial);
+  void open_notify_socket();   // when a child has watchdog_s > 0
+  void read_notifications();   // WATCHDOG=1 / READY=1 datagrams, by sender pid
 
   std::vector<Child> children_;
   SupervisorOptions options_;
+  int notify_fd_{-1};
+  std::string notify_name_;    // "@ipt-launch-...": the children's NOTIFY_SOCKET
 };
 
 }  // namespace ipt::launch
