@@ -30,6 +30,11 @@ if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_power_cut_test.sh ${_field_bin} ${_field_profiles} 88)
   set_tests_properties(field_archive_power_cut_acked_readings_on_disk PROPERTIES TIMEOUT 150 LABELS "field"
                        SKIP_RETURN_CODE 77)
+  # The archive on a full disk (a 4 MB tmpfs, root): stays up, acks nothing, recovers alone.
+  add_test(NAME field_archive_disk_full_recovers
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_disk_full_test.sh ${_field_bin} ${_field_profiles} 81)
+  set_tests_properties(field_archive_disk_full_recovers PROPERTIES TIMEOUT 150 LABELS "field;root"
+                       SKIP_RETURN_CODE 77)
 endif()
 if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
   add_test(NAME field_link_mqtt

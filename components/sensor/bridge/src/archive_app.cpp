@@ -1,5 +1,6 @@
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <deque>
 #include <mutex>
 
@@ -41,14 +42,18 @@ int run_archive(const cli::Context& ctx) {
                                                                ipt::dds::roles::kCommandWriter);
   std::mutex mutex;
   std::deque<ipt::msg::NodeData> queue;
+  std::atomic<bool> store_failing{false};
   ipt::dds::Reader<ipt::msg::NodeDataPubSubType> reader(
       participant, ipt::dds::topics::kNodeData, ipt::dds::roles::kFieldLinkReader,
       [&](const ipt::msg::NodeData& d, const ipt::dds::SampleContext&) {
+        // While commits fail, hold only a little: what is not acknowledged comes again (the
+        // bridge republishes it), so memory stays flat however long the disk stays full.
         std::lock_guard<std::mutex> lock(mutex);
-        if (queue.size() < 100000) queue.push_back(d);
+        if (queue.size() < (store_failing ? 1000u : 100000u)) queue.push_back(d);
       });
 
-  std::uint64_t fresh_total = 0, dup_total = 0, acks_refused = 0;
+  std::uint64_t fresh_total = 0, dup_total = 0, acks_refused = 0, store_failures = 0;
+  double failing_since_s = 0.0, retry_at_s = 0.0, retry_delay_s = 0.5;
   ipt::service::Watchdog watchdog;
   ipt::service::notify_ready("archiving");
   double last_log_s = ipt::time::monotonic_s();
@@ -58,11 +63,21 @@ int run_archive(const cli::Context& ctx) {
       std::lock_guard<std::mutex> lock(mutex);
       batch.swap(queue);
     }
-    for (const auto& d : batch) {
+    // A chunk is acknowledged only once it is committed. A commit that fails (disk full, file
+    // made read-only, I/O error) is rolled back, nothing is acknowledged, and the chunk and all
+    // after it wait for the next try, with backoff: the bridge and the node keep their copies, so
+    // nothing is lost, and the archive recovers by itself when space returns.
+    if (store_failing && ipt::time::monotonic_s() < retry_at_s) {
+      std::lock_guard<std::mutex> lock(mutex);
+      queue.insert(queue.begin(), batch.begin(), batch.end());
+      batch.clear();
+    }
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      const auto& d = batch[i];
       if (d.records().empty()) continue;
       std::int64_t fresh = 0;
       std::uint32_t last = 0;
-      {
+      try {
         Transaction tx(db);
         for (const auto& r : d.records()) {
           insert.bind(1, d.node_id().to_string()).bind(2, std::int64_t{r.record_id()}).bind(3, std::int64_t{r.taken_time_ns()});
@@ -79,6 +94,27 @@ int run_archive(const cli::Context& ctx) {
         tx.commit();
         fresh_total += static_cast<std::uint64_t>(fresh);
         dup_total += static_cast<std::uint64_t>(dup);
+      } catch (const std::runtime_error& e) {
+        const double now = ipt::time::monotonic_s();
+        if (!store_failing) failing_since_s = now;
+        retry_delay_s = store_failing ? std::min(10.0, retry_delay_s * 2.0) : 0.5;
+        store_failing = true;
+        retry_at_s = now + retry_delay_s;
+        ++store_failures;
+        spdlog::error("archive: cannot store {} chunk {} ({} readings): {}; not acknowledged (the bridge keeps "
+                      "them), retrying in {:.1f} s (failing for {:.0f} s, {} failed commits)",
+                      d.node_id().to_string(), d.chunk_id(), d.records().size(), e.what(), retry_delay_s,
+                      now - failing_since_s, store_failures);
+        ipt::service::notify_status("store failing: " + std::string(e.what()));
+        std::lock_guard<std::mutex> lock(mutex);
+        queue.insert(queue.begin(), batch.begin() + static_cast<std::ptrdiff_t>(i), batch.end());
+        break;
+      }
+      if (store_failing) {
+        spdlog::warn("archive: storing again after {:.0f} s ({} failed commits)",
+                     ipt::time::monotonic_s() - failing_since_s, store_failures);
+        ipt::service::notify_status("archiving");
+        store_failing = false;
       }
       ipt::msg::NodeDataAck ack;
       ack.node_id(d.node_id());
@@ -102,7 +138,7 @@ int run_archive(const cli::Context& ctx) {
       last_log_s = now;
       spdlog::info("archive: readings new={} duplicate={}", fresh_total, dup_total);
     }
-    if (batch.empty()) ipt::shutdown::wait_for(std::chrono::milliseconds(20));
+    if (batch.empty() || store_failing) ipt::shutdown::wait_for(std::chrono::milliseconds(20));
   }
   ipt::service::notify_stopping();
   spdlog::info("archive: stopped; readings new={} duplicate={}", fresh_total, dup_total);
