@@ -20,6 +20,12 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py
             --bin ${_bin} --profiles ${_profiles} --domain 102 --workdir ${CMAKE_CURRENT_BINARY_DIR}/browser)
   set_tests_properties(fleet_browser_dashboard PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1 TIMEOUT 240 LABELS "system")
+  # /healthz 503 while the history cannot be committed (a 4 MB tmpfs filled up; root), and recovery.
+  add_test(NAME fleet_store_disk_full_healthz
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/disk_full_test.py
+            --bin ${_bin} --profiles ${_profiles} --domain 110 --workdir ${CMAKE_CURRENT_BINARY_DIR}/disk_full)
+  set_tests_properties(fleet_store_disk_full_healthz PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1 TIMEOUT 150
+                       LABELS "system;root" SKIP_RETURN_CODE 77)
   add_test(NAME fleet_status_cli
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/status_test.py
             --bin ${_bin} --profiles ${_profiles} --domain 103 --workdir ${CMAKE_CURRENT_BINARY_DIR}/status)

@@ -1124,7 +1124,18 @@ void HttpServer::routes() {
     asset(req.path, res);
   });
 
-  s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
+  s.Get("/healthz", [this](const httplib::Request&, httplib::Response& res) {
+    // 503 while the history cannot be committed: the monitor serves, but forgets what it hears
+    // (and withholds acks), which a load balancer or a supervisor must see.
+    const Metrics::StoreHealth h = metrics_.store_health();
+    if (h.failing) {
+      send_json(res, json{{"status", "store failing"},
+                          {"store_error", h.error},
+                          {"failing_s", std::round((ipt::time::monotonic_s() - h.since_s) * 10.0) / 10.0},
+                          {"store_failures", h.failures}},
+                503);
+      return;
+    }
     send_json(res, json{{"status", "ok"}});
   });
 

@@ -72,9 +72,12 @@ void Ingest::run() {
     const auto t0 = clock::now();
     try {
       core_.store().commit();
+      if (metrics_.store_health().failing) spdlog::warn("history commits succeed again");
+      metrics_.store_ok();
     } catch (const std::exception& ex) {
       // Acks are withheld: the bridge re-sends and the records are stored next time.
       if (store_errors++ % 100 == 0) spdlog::error("history commit failed: {}", ex.what());
+      metrics_.store_failed(ex.what(), ipt::time::monotonic_s());
       acks.clear();
     }
     in_tx = false;
@@ -103,6 +106,7 @@ void Ingest::run() {
           core_.store().begin();
         } catch (const std::exception& ex) {
           if (store_errors++ % 100 == 0) spdlog::error("history begin failed: {}", ex.what());
+          metrics_.store_failed(ex.what(), ipt::time::monotonic_s());
         }
         in_tx = true;
         tx_start = clock::now();

@@ -148,6 +148,12 @@ std::string Metrics::render() const {
   o << "# HELP ipt_fleet_http_requests_total HTTP requests answered, by status code.\n"
        "# TYPE ipt_fleet_http_requests_total counter\n";
   for (const auto& [code, n] : http_) o << "ipt_fleet_http_requests_total{code=\"" << code << "\"} " << n << "\n";
+  o << "# HELP ipt_fleet_store_failing 1 while history commits fail (disk full, read-only), else 0.\n"
+       "# TYPE ipt_fleet_store_failing gauge\n"
+    << "ipt_fleet_store_failing " << (store_.failing ? 1 : 0) << "\n"
+    << "# HELP ipt_fleet_store_failures_total History commits (or transaction starts) that failed.\n"
+       "# TYPE ipt_fleet_store_failures_total counter\n"
+    << "ipt_fleet_store_failures_total " << store_.failures << "\n";
   o << "# HELP ipt_fleet_db_commit_seconds Time spent committing history transactions.\n"
        "# TYPE ipt_fleet_db_commit_seconds summary\n"
     << "ipt_fleet_db_commit_seconds_sum " << num(commit_seconds_sum_) << "\n"
@@ -174,5 +180,23 @@ double resident_memory_bytes(int pid) {
 }
 
 double resident_memory_bytes() { return resident_memory_bytes(static_cast<int>(getpid())); }
+
+void Metrics::store_failed(const std::string& why, double now_s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!store_.failing) store_.since_s = now_s;
+  store_.failing = true;
+  store_.error = why;
+  ++store_.failures;
+}
+
+void Metrics::store_ok() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  store_.failing = false;
+}
+
+Metrics::StoreHealth Metrics::store_health() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return store_;
+}
 
 }  // namespace ipt::fleet

@@ -223,7 +223,14 @@ void Store::begin() {
 void Store::commit() {
   if (!in_tx_) return;
   in_tx_ = false;
-  exec(wdb_, "COMMIT;");
+  try {
+    exec(wdb_, "COMMIT;");
+  } catch (...) {
+    // A COMMIT that failed (SQLITE_FULL, read-only, I/O) may leave the transaction open: end it,
+    // so the next begin() starts clean and the failure does not repeat forever.
+    sqlite3_exec(wdb_, "ROLLBACK;", nullptr, nullptr, nullptr);
+    throw;
+  }
 }
 
 bool Store::upsert_mission(const MissionUpdate& m) {

@@ -48,6 +48,18 @@ class Metrics {
   void event_dropped() { dropped_.fetch_add(1); }
   void http_request(int status);
   void db_commit(double seconds);
+  // The history store's health: a failed commit (disk full, read-only, I/O error) marks it
+  // failing until the next good one. /healthz answers 503 meanwhile; /metrics has
+  // ipt_fleet_store_failing and ipt_fleet_store_failures_total.
+  void store_failed(const std::string& why, double now_s);
+  void store_ok();
+  struct StoreHealth {
+    bool failing{false};
+    std::string error;     // the last failure's text
+    double since_s{0.0};   // monotonic time of the first failure in a row
+    std::uint64_t failures{0};
+  };
+  StoreHealth store_health() const;
 
   // Extra gauges computed at render time. name may carry labels ("x{a=\"b\"}"); the samples of one
   // family are adjacent, and the first one's help is the family's HELP.
@@ -77,6 +89,7 @@ class Metrics {
   std::atomic<std::uint64_t> acks_{0};
   std::atomic<std::uint64_t> dropped_{0};
   GaugeFn gauges_;
+  StoreHealth store_;
 };
 
 // Resident set size of this process, bytes (from /proc/self/statm); 0 when unavailable.
