@@ -61,4 +61,4 @@ components:
     host: vehicle
     executable: ipt-mission
     config: configs/mission.yaml
-    args: [--set, collect.bridge=true]
+    args: [--set, collect.bridge=true, --set, state.path=mission-state.json]

@@ -60,4 +60,6 @@ components:
     host: vehicle
     executable: ipt-mission
     config: configs/mission.yaml
-    args: [--set, collect.bridge=true]   # a bridge is deployed: collect node data after charging
+    # A bridge is deployed: collect node data after charging. The journal (in the state folder)
+    # lets a restarted ipt-mission resume the mission it was running.
+    args: [--set, collect.bridge=true, --set, state.path=mission-state.json]

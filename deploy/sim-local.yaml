@@ -36,7 +36,9 @@ components:
     executable: ipt-mission
     env: {IPT_SEC_IDENTITY: vehicle-1/mission}
     config: configs/mission.yaml
-    args: [--set, collect.bridge=true]   # the bridge below is deployed: collect node data after charging
+    # The bridge below is deployed: collect node data after charging. The journal lets a restarted
+    # ipt-mission resume the mission it was running.
+    args: [--set, collect.bridge=true, --set, "state.path=${IPT_RUN_DIR:-/tmp/ipt-sim}/mission-state.json"]
   # Fleet side: keeps every node reading once (SQLite) and acknowledges it end to end.
   - name: node-archive
     executable: ipt-node-archive

@@ -1,7 +1,7 @@
 # ipt_mission_machine: the mission state machine (no DDS), tested with a fake outbox.
-add_library(ipt_mission_machine STATIC src/mission_machine.cpp src/mission_config.cpp)
+add_library(ipt_mission_machine STATIC src/mission_machine.cpp src/mission_config.cpp src/mission_journal.cpp)
 target_include_directories(ipt_mission_machine PUBLIC include)
-target_link_libraries(ipt_mission_machine PUBLIC ipt_config spdlog::spdlog)
+target_link_libraries(ipt_mission_machine PUBLIC ipt_config spdlog::spdlog PRIVATE nlohmann_json::nlohmann_json)
 target_link_libraries(ipt_mission_machine PUBLIC ipt_physics)
 
 # ipt_mission_node: DDS wiring.

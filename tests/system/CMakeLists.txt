@@ -14,6 +14,8 @@ ipt_system_test(system_mission_sim mission_sim_test.sh 60 150)
 ipt_system_test(system_fault_move_refused fault_move_refused_test.sh 64 90)
 ipt_system_test(system_fault_sensor_silent fault_sensor_silent_test.sh 65 90)
 ipt_system_test(system_fault_actuator_restart fault_actuator_restart_test.sh 66 240)
+# ipt-mission SIGKILLed in ALIGNING, CHARGING, COLLECTING: restarted, it resumes its journal to DONE.
+ipt_system_test(system_fault_mission_restart_resumes fault_mission_restart_test.sh 79 400)
 ipt_system_test(system_mission_grbl_hwmon mission_grbl_hwmon_test.sh 62 200)
 ipt_system_test(system_fault_grbl_alarm fault_grbl_alarm_test.sh 63 200)
 # The grbl mission homing to the far corner ($23=0, soft limits on).

@@ -7,7 +7,12 @@
 #include <limits>
 #include <memory>
 
+#include "ipt/mission/mission_journal.hpp"
 #include "ipt/mission/mission_machine.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <unistd.h>
 
 namespace ipt::mission {
 namespace {
@@ -108,6 +113,129 @@ TEST_F(MissionTest, RechargeAlignsChargesToTargetAndEndsDone) {
   EXPECT_NE(m->status().result.find("collect skipped"), std::string::npos) << m->status().result;
   EXPECT_EQ(m->status().moves, 5u);
   EXPECT_DOUBLE_EQ(m->status().estimate.x_m, 0.55);
+}
+
+// Restart of ipt-mission (issue 12): the journal of the old process, handed to a new machine.
+class MissionResume : public MissionTest {
+ protected:
+  std::vector<Snapshot> journal;
+  void SetUp() override {
+    MissionTest::SetUp();
+    m->set_journal([this](const Snapshot& s) { journal.push_back(s); });
+  }
+  // A new process: a fresh machine (new outbox history), resumed from the last snapshot.
+  void restart() {
+    ASSERT_FALSE(journal.empty());
+    const Snapshot last = journal.back();
+    out = FakeOutbox{};
+    ModelHooks hooks;
+    m = std::make_unique<MissionMachine>(cfg, out, hooks, [this] { return wall; }, 1000);
+    t += 3.0;  // the restart took 3 s
+    wall += 3'000'000'000;
+    m->resume(last, t);
+  }
+};
+
+TEST_F(MissionResume, ChargingGoesOnWithTheEnergyDeliveredSoFar) {
+  start_recharge();
+  const auto id = m->status().mission_id;
+  estimate(RunState::kConverged, id);
+  run(0.5);  // about 5 J of 10
+  ASSERT_EQ(m->phase(), Phase::kCharging);
+  const double before = journal.back().status.energy_delivered_j;
+  EXPECT_GT(before, 3.0) << "the journal follows the energy joule by joule";
+  restart();
+  ASSERT_FALSE(out.statuses.empty()) << "MissionStatus goes out at once";
+  EXPECT_EQ(out.statuses.front().mission_id, id) << "the same mission, not a new one";
+  EXPECT_EQ(out.statuses.front().phase, Phase::kCharging);
+  EXPECT_DOUBLE_EQ(out.statuses.front().energy_delivered_j, before);
+  run(1.0);
+  EXPECT_EQ(m->phase(), Phase::kDone) << m->status().error_text;
+  EXPECT_GE(m->status().energy_delivered_j, 10.0);
+  EXPECT_LT(m->status().energy_delivered_j, 10.6) << "the joules before the restart are not delivered twice";
+  EXPECT_GT(m->status().duration_s, 3.0) << "the duration goes on across the restart";
+}
+
+TEST_F(MissionResume, AligningResendsStartForTheSameMission) {
+  start_recharge();
+  const auto id = m->status().mission_id;
+  run(0.5, true, true, id);
+  restart();
+  EXPECT_EQ(m->phase(), Phase::kAligning);
+  estimate(RunState::kIdle, 0);  // the estimator is seen again, idle (it restarted too)
+  run(0.2);
+  ASSERT_FALSE(out.starts.empty()) << "START re-sent";
+  EXPECT_EQ(out.starts.back(), id);
+  estimate(RunState::kConverged, id);
+  EXPECT_EQ(m->phase(), Phase::kCharging);
+}
+
+TEST_F(MissionResume, ARedeliveredCommandIsNotANewMission) {
+  start_recharge();
+  const auto id = m->status().mission_id;
+  restart();
+  command(CommandKind::kRecharge, 7);  // the same command id, seen again after the restart
+  EXPECT_EQ(m->status().mission_id, id);
+}
+
+TEST_F(MissionResume, CharacterizingCannotResumeAndSaysSo) {
+  gantry();
+  estimate(RunState::kIdle, 0);
+  tx();
+  command(CommandKind::kCharacterize, 8);
+  ASSERT_EQ(m->phase(), Phase::kCharacterizing);
+  m->on_tick(t);
+  restart();
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_EQ(m->status().error_text, "mission process restarted in CHARACTERIZING: it cannot be resumed");
+  ASSERT_FALSE(out.statuses.empty());
+  EXPECT_EQ(out.statuses.back().phase, Phase::kFailed) << "said on MissionStatus at once";
+}
+
+TEST_F(MissionResume, AFinishedMissionIsShownAgainAndNothingIsSent) {
+  start_recharge();
+  const auto id = m->status().mission_id;
+  estimate(RunState::kConverged, id);
+  run(2.0);
+  ASSERT_EQ(m->phase(), Phase::kDone);
+  restart();
+  EXPECT_EQ(m->phase(), Phase::kDone);
+  EXPECT_EQ(m->status().mission_id, id);
+  EXPECT_TRUE(out.starts.empty());
+  run(0.5);
+  EXPECT_EQ(m->phase(), Phase::kDone);
+}
+
+TEST(MissionJournalFile, RoundTripAndTornOrForeignFilesAreNotResumed) {
+  char dir[] = "/tmp/ipt-journal-XXXXXX";
+  ASSERT_NE(mkdtemp(dir), nullptr);
+  const std::string path = std::string(dir) + "/mission-state.json";
+  MissionJournal j(path, "vehicle-1");
+  EXPECT_FALSE(j.load()) << "no file: nothing to resume";
+  Snapshot s;
+  s.kind = CommandKind::kRecharge;
+  s.status.mission_id = 1797472577462584606ULL;
+  s.status.command_id = 42;
+  s.status.node_id = "node-3";
+  s.status.phase = Phase::kCollecting;
+  s.status.energy_delivered_j = 30.13;
+  s.status.records_collected = 56;
+  s.chunks_seen = {3, 4, 9};
+  j.save(s);
+  const auto back = j.load();
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->status.mission_id, s.status.mission_id);
+  EXPECT_EQ(back->status.phase, Phase::kCollecting);
+  EXPECT_DOUBLE_EQ(back->status.energy_delivered_j, 30.13);
+  EXPECT_EQ(back->chunks_seen, s.chunks_seen);
+  EXPECT_FALSE(MissionJournal(path, "vehicle-2").load()) << "another vehicle's journal is not resumed";
+  EXPECT_EQ(access((path + ".bad").c_str(), F_OK), 0) << "and is kept aside";
+  j.save(s);
+  { std::ofstream(path) << "{\"version\": 1, \"vehicle_id\": \"vehicle-1\", \"kind\""; }  // torn by hand
+  EXPECT_FALSE(j.load());
+  std::remove((path + ".bad").c_str());
+  std::remove(path.c_str());
+  rmdir(dir);
 }
 
 TEST_F(MissionTest, EnergyIsNotIntegratedAcrossAGapInTheStream) {

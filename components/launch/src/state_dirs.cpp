@@ -99,7 +99,8 @@ RunAs current_user() {
 
 const std::vector<std::string>& state_file_keys() {
   static const std::vector<std::string> keys{"store.path",    "archive.path",          "history.path",
-                                             "http.port_file", "transport.serial_link", "fleet.truth_path"};
+                                             "http.port_file", "transport.serial_link", "fleet.truth_path",
+                                             "state.path"};
   return keys;
 }
 

@@ -20,6 +20,9 @@ config::Schema mission_schema() {
   s.add_double("distal_min_m", 0.0, 0.0, 0.5, "m", "Default h prior for the estimator (0,0 = the estimator's own)");
   s.add_double("distal_max_m", 0.0, 0.0, 0.5, "m", "Upper end of the default h prior");
   s.add_int("seed", 1, 0, 2147483647, "", "Estimator seed of the first mission; mission k of this process uses seed + k - 1");
+  s.add_string("state.path", "",
+               "Journal of the running mission (JSON, replaced atomically on every change): a restarted "
+               "ipt-mission resumes it; relative = in the working folder (the site's IPT_STATE_DIR); empty = off");
   s.add_double("status_period_s", 1.0, 0.05, 60.0, "s", "MissionStatus heartbeat (it is also published on every change)");
   s.add_double("faults.startup_wait_s", 10.0, 0.5, 600.0, "s", "Wait for actuator, estimator and sensor to appear after a command");
   s.add_double("faults.actuator_silent_s", 3.0, 0.2, 600.0, "s", "No GantryState this long -> FAILED (actuator heartbeats >= 1 Hz)");

@@ -226,6 +226,10 @@ void MissionMachine::after_charging(double now_s) {
 void MissionMachine::on_gantry_state(const GantryObservation& g, double now_s) {
   gantry_ = g;
   gantry_seen_s_ = now_s;
+  if (resume_baseline_) {
+    baseline_command_id_ = g.command_id;
+    resume_baseline_ = false;
+  }
   if (!(status_.gantry_pose.x_m == g.pose.x_m && status_.gantry_pose.y_m == g.pose.y_m)) {
     status_.gantry_pose = g.pose;
     if (running()) changed();
@@ -461,9 +465,11 @@ void MissionMachine::on_tick(double now_s) {
       return;
     }
     const bool need_sensor = status_.phase == Phase::kCharging || step_ == Step::kWaitAligned || step_ == Step::kSweepMeasure;
-    // Before the first sample of this mission the sensor gets the start-up allowance.
-    const bool sensor_fresh_start = sensor_seen_s_ < started_s_;
-    const double sensor_ref = sensor_fresh_start ? started_s_ : sensor_seen_s_;
+    // Before the first sample of this mission (or since this process resumed it) the sensor gets
+    // the start-up allowance.
+    const double begun_s = std::max(started_s_, resumed_s_);
+    const bool sensor_fresh_start = sensor_seen_s_ < begun_s;
+    const double sensor_ref = sensor_fresh_start ? begun_s : sensor_seen_s_;
     const double sensor_limit = sensor_fresh_start ? cfg_.startup_wait_s : cfg_.sensor_silent_s;
     if (need_sensor && now_s - sensor_ref > sensor_limit) {
       fail("sensor silent: no TransmitterSample for " + fmt_s(now_s - sensor_ref), now_s);
@@ -585,7 +591,81 @@ void MissionMachine::fail_collect(double now_s) {
 void MissionMachine::publish(double now_s) {
   dirty_ = false;
   last_publish_s_ = now_s;
+  if (journal_) {
+    // Journal before the status goes out: what others saw is never ahead of what a restart knows.
+    const std::string key = std::to_string(status_.mission_id) + "/" + to_string(status_.phase) + "/" +
+                            std::to_string(static_cast<long long>(std::floor(status_.energy_delivered_j))) + "/" +
+                            std::to_string(status_.records_collected) + "/" + std::to_string(status_.moves) + "/" +
+                            status_.result;
+    if (key != journaled_) {
+      journal_(snapshot());
+      journaled_ = key;
+    }
+  }
   out_.status(status_);
+}
+
+Snapshot MissionMachine::snapshot() const {
+  Snapshot s;
+  s.status = status_;
+  s.kind = kind_;
+  s.distal_min_m = distal_min_m_;
+  s.distal_max_m = distal_max_m_;
+  s.chunks_seen = chunks_seen_;
+  return s;
+}
+
+void MissionMachine::resume(const Snapshot& snap, double now_s) {
+  const Phase was = snap.status.phase;
+  status_ = snap.status;
+  kind_ = snap.kind;
+  distal_min_m_ = snap.distal_min_m;
+  distal_max_m_ = snap.distal_max_m;
+  seen_commands_.push_back(status_.command_id);  // a re-delivered command is not a new mission
+  if (!running()) {
+    spdlog::info("journal: last mission {} ended {} ({})", status_.mission_id, to_string(was), status_.result);
+    changed();
+    publish(now_s);
+    return;
+  }
+  // Timers restart now; the duration goes on from the mission's wall-clock start (the restart's
+  // downtime included), or from the journaled duration if the clock disagrees.
+  const double since_start_s = static_cast<double>(wall_ns_() - status_.started_ns) * 1e-9;
+  started_s_ = now_s - (since_start_s >= status_.duration_s && since_start_s < 86400.0 * 30 ? since_start_s
+                                                                                            : status_.duration_s);
+  phase_started_s_ = now_s;
+  step_ = Step::kNone;
+  estimator_ack_ = false;
+  control_sent_s_ = -1.0;
+  baseline_command_id_ = gantry_ ? gantry_->command_id : 0;
+  resume_baseline_ = !gantry_;  // the first GantryState's last result is not this process's doing
+  resumed_s_ = now_s;
+  last_pose_.reset();
+  last_tx_.reset();
+  stored_records_.reset();
+  chunks_seen_ = snap.chunks_seen;
+  node_heard_s_ = status_heard_s_ = data_heard_s_ = -1.0;
+  idle_noted_ = false;
+  ++missions_started_;
+  spdlog::warn("mission {} resumed in {} after a restart of ipt-mission ({:.1f} J of {:.1f} J, {} readings collected)",
+               status_.mission_id, to_string(was), status_.energy_delivered_j, status_.target_energy_j,
+               status_.records_collected);
+  switch (was) {
+    case Phase::kAligning:
+      step_ = Step::kWaitPeers;
+      check_peers(now_s);
+      break;
+    case Phase::kCharging:
+      start_charging(now_s);
+      break;
+    case Phase::kCollecting:
+      break;
+    default:
+      fail(std::string("mission process restarted in ") + to_string(was) + ": it cannot be resumed", now_s);
+      return;
+  }
+  changed();
+  publish(now_s);
 }
 
 }  // namespace ipt::mission

@@ -22,6 +22,7 @@
 #include "ipt/dds/sensing_msg.hpp"
 #include "ipt/mission/mission_config.hpp"
 #include "ipt/mission/mission_machine.hpp"
+#include "ipt/mission/mission_journal.hpp"
 #include "missionPubSubTypes.h"
 #include "nodePubSubTypes.h"
 #include "sensingPubSubTypes.h"
@@ -221,6 +222,18 @@ int run_mission_node(const cli::StandardOptions& options, const config::Config& 
                          static_cast<std::uint64_t>(ipt::time::now_ns() / 1000) + 500000000ULL);
   EventQueue events;
   auto now = [] { return ipt::time::monotonic_s(); };
+  // The journal: a mission this process's predecessor left running goes on (or ends with the
+  // reason) before any command is read.
+  const MissionJournal journal(cfg.get_string("state.path"), vehicle);
+  if (std::optional<Snapshot> snap = journal.load()) machine.resume(*snap, now());
+  machine.set_journal([&journal](const Snapshot& s) {
+    try {
+      journal.save(s);
+    } catch (const std::exception& e) {
+      // The mission goes on; only a restart would lose this step.
+      spdlog::error("{}", e.what());
+    }
+  });
   auto mine = [&](const auto& id) { return id.to_string() == vehicle; };
 
   dds::Reader<msg::MissionCommandPubSubType> commands(

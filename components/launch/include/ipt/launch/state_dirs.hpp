@@ -44,7 +44,7 @@ struct StateFile {
 
 // Config keys whose value is a file a component writes: store.path (ipt-bridge, ipt-node-sim),
 // archive.path (ipt-node-archive), history.path and http.port_file (ipt-fleet),
-// transport.serial_link (ipt-node-sim), fleet.truth_path (ipt-fleet-sim).
+// transport.serial_link (ipt-node-sim), fleet.truth_path (ipt-fleet-sim), state.path (ipt-mission).
 const std::vector<std::string>& state_file_keys();
 
 // The state files of one component: its config file's values of state_file_keys(), then any

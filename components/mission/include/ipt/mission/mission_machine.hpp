@@ -202,6 +202,16 @@ struct SweepPoint {
 };
 
 // Hooks into the physics library, injected so this machine stays testable without it.
+// What survives a restart of ipt-mission (ipt/mission/mission_journal.hpp writes it to disk on
+// every change that matters: phase, energy per joule, collected chunks, moves).
+struct Snapshot {
+  Status status;
+  CommandKind kind{CommandKind::kRecharge};
+  double distal_min_m{0.0};
+  double distal_max_m{0.0};
+  std::vector<std::uint32_t> chunks_seen;  // this mission's node data chunks already counted
+};
+
 struct ModelHooks {
   // End-to-end efficiency P_out / P_in the model predicts at perfect alignment and distal h.
   std::function<std::optional<double>(double distal_m)> efficiency_at;
@@ -229,6 +239,17 @@ class MissionMachine {
   const Status& status() const { return status_; }
   Phase phase() const { return status_.phase; }
 
+  // Restart of ipt-mission: `s` is the journal of the previous process. A running mission goes on
+  // under its own id: ALIGNING re-sends START (the estimator ignores it while it still runs that
+  // mission, else re-aligns from where the gantry stands), CHARGING keeps the energy delivered so
+  // far, COLLECTING collects again (chunks already counted stay counted); CHARACTERIZING cannot be
+  // resumed and ends FAILED "mission process restarted in CHARACTERIZING". A final mission is
+  // shown again as it ended. MissionStatus goes out at once.
+  void resume(const Snapshot& s, double now_s);
+  Snapshot snapshot() const;
+  // Called with the snapshot whenever a persisted field changed (at most once per publish).
+  void set_journal(std::function<void(const Snapshot&)> journal) { journal_ = std::move(journal); }
+
  private:
   enum class Step { kNone, kWaitPeers, kWaitAligned, kSweepMove, kSweepMeasure };
 
@@ -250,6 +271,10 @@ class MissionMachine {
   bool running() const;
 
   MissionConfig cfg_;
+  std::function<void(const Snapshot&)> journal_;
+  std::string journaled_;  // key of the last journaled snapshot
+  double resumed_s_{-1e18};       // when this process resumed a journaled mission
+  bool resume_baseline_{false};   // take the next GantryState's command as the baseline
   Outbox& out_;
   ModelHooks hooks_;
   std::function<std::int64_t()> wall_ns_;

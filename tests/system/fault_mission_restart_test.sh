@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# ipt-mission killed (SIGKILL) in each phase of a recharge mission under ipt-launch (sim-local.yaml,
+# which journals the mission to $IPT_RUN_DIR/mission-state.json): the launcher restarts it, it
+# resumes the same mission from its journal, and the mission ends DONE under its own id, with the
+# node's store empty and every reading in the archive exactly once (issue 12: "the restarted
+# process is idle and has forgotten the mission; the operator waits 120 s").
+#   phases: ALIGNING, CHARGING, COLLECTING (one mission each, in a row)
+SYS_BIN=$1 SYS_ROOT=$2; source "$(dirname "$0")/lib.sh"
+sys_init fault_mission_restart "$3"
+command -v sqlite3 >/dev/null || { sys_log "SKIP: sqlite3 not installed"; exit 77; }
+# Slower charging and a 1 s report period, so each phase lasts long enough to be hit.
+sys_launch "$SYS_ROOT/deploy/sim-local.yaml" --arg mission=--set=target_energy_j=60 \
+  --arg node=--set=store.history_days=40
+store="$SYS_TMP/node-1.store"
+archive="$SYS_TMP/node-archive.sqlite"
+mission_pid() { sed -n 's/.*started mission (pid \([0-9]*\)).*/\1/p' "$SYS_TMP/launch.log" | tail -n 1; }
+for phase in ALIGNING CHARGING COLLECTING; do
+  : > "$SYS_TMP/missionctl.out"
+  sys_mission_bg recharge --timeout 150
+  if sys_wait_output 90 "\] $phase "; then
+    before=$(mission_pid)
+    kill -KILL "$before"
+    sys_log "killed ipt-mission (pid $before) in $phase"
+  else
+    sys_log "never saw $phase"
+    before=""
+  fi
+  sys_mission_wait
+  sys_check "$phase: the mission process was killed in $phase" [ -n "$before" ]
+  sys_check "$phase: ipt-launch restarted it (pid $before -> $(mission_pid))" bash -c "[ '$(mission_pid)' != '$before' ]"
+  sys_check "$phase: it resumed the journaled mission" grep -q "resumed in $phase after a restart of ipt-mission" "$SYS_TMP/launch.log"
+  sys_check "$phase: the mission ends DONE ($(json_str phase): $(json_str error_text))" [ "$(json_str phase)" = DONE ]
+  ids=$(grep -o '"mission_id":[0-9]*' "$SYS_TMP/missionctl.out" | sort -u | wc -l)
+  sys_check "$phase: one mission id from start to end ($ids)" [ "$ids" -le 1 ]
+done
+created=$(awk '$1=="next_record_id"{print $2-1}' "$store")
+left=$(grep -c '^R ' "$store" || true)
+read -r got distinct < <(sqlite3 -separator ' ' "$archive" "SELECT COUNT(*), COUNT(DISTINCT record_id) FROM readings")
+sys_check "no reading lost or doubled: node created $created, holds $left; archive $got ($distinct distinct)" \
+  bash -c "[ '$left' = 0 ] && [ '$got' = '$created' ] && [ '$distinct' = '$created' ]"
+sys_finish
