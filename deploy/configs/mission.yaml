@@ -21,10 +21,10 @@ faults:
   startup_wait_s: 10
   # No GantryState this long -> FAILED (actuator heartbeats >= 1 Hz) [s] range [0.2, 600] s
   actuator_silent_s: 3
-  # No TransmitterSample this long -> FAILED (20 Hz stream) [s] range [0.1, 600] s
-  sensor_silent_s: 2
-  # No AlignmentEstimate this long while aligning -> FAILED [s] range [0.2, 600] s
-  estimator_silent_s: 5
+  # No TransmitterSample this long -> FAILED (20 Hz stream; covers a supervised restart of ipt-sensor) [s] range [0.1, 600] s
+  sensor_silent_s: 6
+  # No AlignmentEstimate this long while aligning -> FAILED (covers a supervised restart of ipt-estimator) [s] range [0.2, 600] s
+  estimator_silent_s: 8
   # Re-send AlignmentControl START until the estimator reports the mission [s] range [0.1, 60] s (advanced)
   control_retry_s: 2
 aligning:

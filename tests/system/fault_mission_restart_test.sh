@@ -33,6 +33,25 @@ for phase in ALIGNING CHARGING COLLECTING; do
   ids=$(grep -o '"mission_id":[0-9]*' "$SYS_TMP/missionctl.out" | sort -u | wc -l)
   sys_check "$phase: one mission id from start to end ($ids)" [ "$ids" -le 1 ]
 done
+# Peers killed (SIGKILL) and restarted by ipt-launch: the estimator while aligning (the mission
+# sees it come back idle and re-sends START), the sensor while charging (its restart fits in
+# faults.sensor_silent_s).
+for case in estimator:ALIGNING sensor:CHARGING; do
+  who=${case%%:*}; phase=${case#*:}
+  : > "$SYS_TMP/missionctl.out"
+  sys_mission_bg recharge --timeout 150
+  pid=""
+  if sys_wait_output 90 "\] $phase "; then
+    pid=$(sed -n "s/.*started $who (pid \([0-9]*\)).*/\1/p" "$SYS_TMP/launch.log" | tail -n 1)
+    kill -KILL "$pid"
+    sys_log "killed ipt-$who (pid $pid) in $phase"
+  fi
+  sys_mission_wait
+  sys_check "$who/$phase: killed" [ -n "$pid" ]
+  sys_check "$who/$phase: the mission ends DONE ($(json_str phase): $(json_str error_text))" [ "$(json_str phase)" = DONE ]
+done
+[ "$(grep -c 'estimator came back idle' "$SYS_TMP/launch.log")" -ge 1 ] && sys_log "ok   the mission re-sent START to the restarted estimator" ||
+  sys_log "note: the estimator had converged before it was killed (no START needed)"
 created=$(awk '$1=="next_record_id"{print $2-1}' "$store")
 left=$(grep -c '^R ' "$store" || true)
 read -r got distinct < <(sqlite3 -separator ' ' "$archive" "SELECT COUNT(*), COUNT(DISTINCT record_id) FROM readings")

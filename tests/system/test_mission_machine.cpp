@@ -206,6 +206,21 @@ TEST_F(MissionResume, AFinishedMissionIsShownAgainAndNothingIsSent) {
   EXPECT_EQ(m->phase(), Phase::kDone);
 }
 
+TEST_F(MissionTest, AnEstimatorThatComesBackIdleGetsStartAgain) {
+  start_recharge();
+  const auto id = m->status().mission_id;
+  run(0.5, true, true, id);  // it took the mission
+  ASSERT_EQ(out.starts.size(), 1u);
+  estimate(RunState::kIdle, 0);  // restarted: idle, another (no) mission
+  ASSERT_EQ(out.starts.size(), 2u) << "START re-sent at once";
+  EXPECT_EQ(out.starts.back(), id);
+  estimate(RunState::kIdle, 0);
+  EXPECT_EQ(out.starts.size(), 2u) << "not again until it answers or control_retry_s passes";
+  estimate(RunState::kRunning, id);
+  estimate(RunState::kConverged, id);
+  EXPECT_EQ(m->phase(), Phase::kCharging);
+}
+
 TEST(MissionJournalFile, RoundTripAndTornOrForeignFilesAreNotResumed) {
   char dir[] = "/tmp/ipt-journal-XXXXXX";
   ASSERT_NE(mkdtemp(dir), nullptr);

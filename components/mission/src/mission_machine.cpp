@@ -273,6 +273,17 @@ void MissionMachine::on_gantry_state(const GantryObservation& g, double now_s) {
 
 void MissionMachine::on_estimate(const EstimateObservation& e, double now_s) {
   estimator_seen_s_ = now_s;
+  if (running() && step_ == Step::kWaitAligned && estimator_ack_ && e.mission_id != status_.mission_id &&
+      e.run_state == RunState::kIdle) {
+    // The estimator took this mission, and now reports idle: it restarted and forgot it (its
+    // heartbeat alone is no sign that our run goes on). START again; it re-aligns from where the
+    // gantry stands.
+    spdlog::warn("estimator came back idle (restarted?) while aligning mission {}: re-sending START",
+                 status_.mission_id);
+    estimator_ack_ = false;
+    start_alignment(now_s);
+    return;
+  }
   if (!running() || e.mission_id != status_.mission_id) return;
   estimator_ack_ = true;
   // After convergence the estimator keeps heartbeating its final counts; sweep readings are ours.

@@ -72,8 +72,8 @@ struct MissionConfig {
   // Faults.
   double startup_wait_s{10.0};
   double actuator_silent_s{3.0};
-  double sensor_silent_s{2.0};
-  double estimator_silent_s{5.0};
+  double sensor_silent_s{6.0};
+  double estimator_silent_s{8.0};
   double control_retry_s{2.0};
   // Phases.
   double aligning_timeout_s{600.0};
