@@ -40,10 +40,21 @@
       <receiveBufferSize>262144</receiveBufferSize>
       <non_blocking_send>true</non_blocking_send>
     </transport_descriptor>
+    <!-- One host: UDPv4 only, no shared memory. Fast DDS 2.9.1's SHM transport does not survive a
+         participant killed with SIGKILL: the restarted process reuses the dead one's SHM port and,
+         under load, neither discovers its peers nor is discovered (eProsima/Fast-DDS#4728, fixed
+         after 2.9; tests/system/fault_mission_restart_test.sh hit it in 2 runs of 5 on a loaded
+         machine). Any process may be killed at any moment, so the default set does without it. -->
+    <transport_descriptor>
+      <transport_id>host_udp</transport_id>
+      <type>UDPv4</type>
+    </transport_descriptor>
   </transport_descriptors>
 
   <participant profile_name="ipt_participant" is_default_profile="true">
     <rtps>
+      <userTransports><transport_id>host_udp</transport_id></userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
       <builtin>
         <discovery_config>
           <leaseDuration><sec>10</sec></leaseDuration>
@@ -561,6 +572,8 @@
   -->
   <participant profile_name="secure:ipt_participant">
     <rtps>
+      <userTransports><transport_id>host_udp</transport_id></userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
       <builtin>
         <discovery_config>
           <leaseDuration><sec>10</sec></leaseDuration>
