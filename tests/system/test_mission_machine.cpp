@@ -287,7 +287,11 @@ TEST_F(MissionTest, SilentActuatorFails) {
 
 TEST_F(MissionTest, SilentSensorFails) {
   start_recharge();
-  run(4.0, false, true, m->status().mission_id);
+  // faults.sensor_silent_s (6 s) covers a supervised restart of ipt-sensor: 5 s of silence is
+  // not yet a fault, 7 s is.
+  run(5.0, false, true, m->status().mission_id);
+  EXPECT_EQ(m->phase(), Phase::kAligning) << m->status().error_text;
+  run(2.0, false, true, m->status().mission_id);
   EXPECT_EQ(m->phase(), Phase::kFailed);
   EXPECT_NE(m->status().error_text.find("sensor silent"), std::string::npos) << m->status().error_text;
 }
