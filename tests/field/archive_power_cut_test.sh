@@ -27,26 +27,7 @@ trap 'exit 1' INT TERM
 common=(--profiles "$profiles" --domain "$domain")
 W=$FIELD_WORK
 
-cat > "$W/node.yaml" <<YAML
-node: {radio_id: 1}
-store: {path: $W/node.store, history_days: 15, interval_s: 21600}
-radio:
-  duty_cycle: 0.5
-  uplink: {p_good_to_bad: 0.0, p_bad_to_good: 1.0, loss_good: 0.0, loss_bad: 0.0}
-  downlink: {p_good_to_bad: 0.0, p_bad_to_good: 1.0, loss_good: 0.0, loss_bad: 0.0}
-upload: {report_period_s: 5, ack_timeout_s: 4, window_chunks: 2}
-transport: {backend: serial, serial_link: $W/modem}
-plant: {model: fixed, fixed_v: 0}
-sim: {seed: 12}
-YAML
-cat > "$W/bridge.yaml" <<YAML
-store: {path: $W/bridge.sqlite}
-transport: {backend: serial, serial_port: $W/modem}
-dds: {republish_s: 2, required_acker: fleet-archive}
-YAML
-cat > "$W/archive.yaml" <<YAML
-archive: {path: $W/archive.sqlite, acker_id: fleet-archive}
-YAML
+field_lossless_link_configs "$W" 12 5 4 "$W/archive.sqlite"
 
 fail() { field_log "FAIL: $*"; tail -n 15 "$W"/*.log >&2; echo "archive power cut: FAIL"; exit 1; }
 

@@ -72,3 +72,28 @@ check_exactly_once() {
   [ "$stored" -eq 0 ] && [ "$got" -eq "$created" ] && [ "$distinct" -eq "$created" ] &&
     [ "$lo" -eq 1 ] && [ "$hi" -eq "$created" ]
 }
+
+# field_lossless_link_configs DIR SEED REPORT_S ACK_S ARCHIVE_DB: node.yaml (an unpowered node
+# that uploads its 15 days = 61 readings over a loss-free radio behind a pty modem), bridge.yaml
+# and archive.yaml in DIR, for the archive tests (power cut, disk full).
+field_lossless_link_configs() {
+  local w=$1 seed=$2 report=$3 ack=$4 db=$5
+  cat > "$w/node.yaml" <<YAML
+node: {radio_id: 1}
+store: {path: $w/node.store, history_days: 15, interval_s: 21600}
+radio:
+  duty_cycle: 0.5
+  uplink: {p_good_to_bad: 0.0, p_bad_to_good: 1.0, loss_good: 0.0, loss_bad: 0.0}
+  downlink: {p_good_to_bad: 0.0, p_bad_to_good: 1.0, loss_good: 0.0, loss_bad: 0.0}
+upload: {report_period_s: $report, ack_timeout_s: $ack, window_chunks: 2}
+transport: {backend: serial, serial_link: $w/modem}
+plant: {model: fixed, fixed_v: 0}
+sim: {seed: $seed}
+YAML
+  cat > "$w/bridge.yaml" <<YAML
+store: {path: $w/bridge.sqlite}
+transport: {backend: serial, serial_port: $w/modem}
+dds: {republish_s: 2, required_acker: fleet-archive}
+YAML
+  printf 'archive: {path: %s, acker_id: fleet-archive}\n' "$db" > "$w/archive.yaml"
+}
