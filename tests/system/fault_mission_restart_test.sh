@@ -35,7 +35,8 @@ for phase in ALIGNING CHARGING COLLECTING; do
 done
 # Peers killed (SIGKILL) and restarted by ipt-launch: the estimator while aligning (the mission
 # sees it come back idle and re-sends START), the sensor while charging (its restart fits in
-# faults.sensor_silent_s).
+# faults.sensor_silent_s). Then ipt-mission frozen (SIGSTOP) while charging: the launcher's
+# watchdog kills it, the restarted one resumes.
 for case in estimator:ALIGNING sensor:CHARGING; do
   who=${case%%:*}; phase=${case#*:}
   : > "$SYS_TMP/missionctl.out"
@@ -50,6 +51,21 @@ for case in estimator:ALIGNING sensor:CHARGING; do
   sys_check "$who/$phase: killed" [ -n "$pid" ]
   sys_check "$who/$phase: the mission ends DONE ($(json_str phase): $(json_str error_text))" [ "$(json_str phase)" = DONE ]
 done
+# ipt-mission frozen (SIGSTOP, never continued) while charging (its 4th death: the estimator and
+# sensor cases gave it more than sim-local's stable_s 30 s of good running, so its restart budget
+# of 3 is whole again): ipt-launch's watchdog (watchdog_s
+# 10 in sim-local.yaml) kills it once its WATCHDOG=1 pings stop, the restarted one resumes.
+: > "$SYS_TMP/missionctl.out"
+sys_mission_bg recharge --timeout 150
+frozen=""
+if sys_wait_output 90 "\] CHARGING "; then
+  frozen=$(mission_pid)
+  kill -STOP "$frozen"
+  sys_log "froze ipt-mission (pid $frozen) in CHARGING"
+fi
+sys_mission_wait
+sys_check "frozen/CHARGING: the watchdog killed the frozen process" grep -q "mission (pid $frozen): no WATCHDOG=1" "$SYS_TMP/launch.log"
+sys_check "frozen/CHARGING: the mission ends DONE ($(json_str phase): $(json_str error_text))" [ "$(json_str phase)" = DONE ]
 [ "$(grep -c 'estimator came back idle' "$SYS_TMP/launch.log")" -ge 1 ] && sys_log "ok   the mission re-sent START to the restarted estimator" ||
   sys_log "note: the estimator had converged before it was killed (no START needed)"
 created=$(awk '$1=="next_record_id"{print $2-1}' "$store")
