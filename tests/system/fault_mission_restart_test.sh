@@ -31,7 +31,7 @@ for phase in ALIGNING CHARGING COLLECTING; do
   sys_check "$phase: it resumed the journaled mission" grep -q "resumed in $phase after a restart of ipt-mission" "$SYS_TMP/launch.log"
   sys_check "$phase: the mission ends DONE ($(json_str phase): $(json_str error_text))" [ "$(json_str phase)" = DONE ]
   ids=$(grep -o '"mission_id":[0-9]*' "$SYS_TMP/missionctl.out" | sort -u | wc -l)
-  sys_check "$phase: one mission id from start to end ($ids)" [ "$ids" -le 1 ]
+  sys_check "$phase: one mission id from start to end ($ids)" [ "$ids" -eq 1 ]
 done
 # Peers killed (SIGKILL) and restarted by ipt-launch: the estimator while aligning (the mission
 # sees it come back idle and re-sends START), the sensor while charging (its restart fits in

@@ -27,18 +27,12 @@ components:
     watchdog_s: 2
     restart: {policy: on-failure, max_restarts: 3, delay_s: 0.5}
   - name: quiet
-    executable: /bin/sleep
-    args: ["60"]
+    executable: $SYS_TMP/quiet.sh
     watchdog_s: 1
 YAML
-# (ipt-launch appends --domain N to every child; sleep and false ignore or fail on it alike.)
-cat > "$SYS_TMP/quiet.sh" <<'EOF2'
-#!/bin/sh
-exec sleep 60
-EOF2
-chmod +x "$SYS_TMP/quiet.sh"
+# (ipt-launch appends --domain N to every child: the shell scripts ignore it.)
+printf '#!/bin/sh\nexec sleep 60\n' > "$SYS_TMP/quiet.sh"; chmod +x "$SYS_TMP/quiet.sh"
 printf '#!/bin/sh\nsleep 1.2\nexit 3\n' > "$SYS_TMP/daily.sh"; chmod +x "$SYS_TMP/daily.sh"
-sed -i "s#executable: /bin/sleep#executable: $SYS_TMP/quiet.sh#; /args: \[\"60\"\]/d" "$SYS_TMP/m.yaml"
 timeout 40 "$SYS_BIN/ipt-launch" "$SYS_TMP/m.yaml" --domain "$SYS_DOMAIN" > "$SYS_TMP/out.log" 2>&1 &
 launcher=$!
 pid_of() { sed -n "s/.*started $1 (pid \([0-9]*\)).*/\1/p; s/.*started $1 (pid \([0-9]*\),.*/\1/p" "$SYS_TMP/out.log" | tail -n 1; }
@@ -62,7 +56,9 @@ second=$(pid_of estimator)
 sys_check "and restarted (pid $first -> ${second:-none})" bash -c "[ -n '$second' ] && [ '$second' != '$first' ] && kill -0 '$second'"
 sleep 5
 sys_check "the restarted one is left alone while it pings" bash -c "kill -0 '$second' && ! grep -q 'estimator (pid $second): no WATCHDOG' '$SYS_TMP/out.log'"
-sys_check "a child that never notifies is not killed by its watchdog" bash -c "! grep -q 'quiet (pid' '$SYS_TMP/out.log' || ! grep -q 'quiet.*no WATCHDOG' '$SYS_TMP/out.log'"
+quiet=$(pid_of quiet)
+sys_check "a child that never notifies is not killed by its watchdog (watchdog_s 1, 15 s up)" \
+  bash -c "[ -n '$quiet' ] && kill -0 '$quiet' && ! grep -q 'quiet (pid [0-9]*): no WATCHDOG' '$SYS_TMP/out.log'"
 delays=$(sed -n 's/.*restarting crasher in \([0-9.]*\) s.*/\1/p' "$SYS_TMP/out.log" | tr '\n' ' ')
 sys_check "backoff: crasher waited 0.2 0.4 0.8 1.0 1.0 s (got '$delays')" [ "$delays" = "0.2 0.4 0.8 1.0 1.0 " ]
 sys_check "after 5 quick failures the crasher is given up" grep -q "crasher exited with code 1" "$SYS_TMP/out.log"

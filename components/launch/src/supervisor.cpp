@@ -193,22 +193,20 @@ StateCheck Supervisor::check_state(bool create) const {
     const ChildPlan p = plan(c);
     const RunAs& writer = p.run_as ? *p.run_as : self;
     const std::optional<RunAs> owner = geteuid() != 0 ? std::nullopt : p.run_as ? p.run_as : ipt;
-    StateCheck one = check_state_dirs(p.state, writer, owner, create);
-    all.notes.insert(all.notes.end(), one.notes.begin(), one.notes.end());
-    all.problems.insert(all.problems.end(), one.problems.begin(), one.problems.end());
+    auto add = [&all](const StateCheck& one) {
+      all.notes.insert(all.notes.end(), one.notes.begin(), one.notes.end());
+      all.problems.insert(all.problems.end(), one.problems.begin(), one.problems.end());
+    };
+    add(check_state_dirs(p.state, writer, owner, create));
     // The site's folders: the state folder the child starts in (written by the child) and its log
     // file (written by the launcher itself).
     if (!p.cwd.empty()) {
-      StateCheck st = check_state_dirs({{c.spec.name, "IPT_STATE_DIR", (fs::path(p.cwd) / ".").string(), options_.site_file}},
-                                       writer, owner, create);
-      all.notes.insert(all.notes.end(), st.notes.begin(), st.notes.end());
-      all.problems.insert(all.problems.end(), st.problems.begin(), st.problems.end());
+      add(check_state_dirs({{c.spec.name, "IPT_STATE_DIR", (fs::path(p.cwd) / ".").string(), options_.site_file}},
+                           writer, owner, create));
     }
     if (!p.log_file.empty()) {
-      StateCheck lg = check_state_dirs({{c.spec.name, "IPT_LOG_DIR", p.log_file, options_.site_file}}, self,
-                                       geteuid() == 0 ? ipt : std::nullopt, create);
-      all.notes.insert(all.notes.end(), lg.notes.begin(), lg.notes.end());
-      all.problems.insert(all.problems.end(), lg.problems.begin(), lg.problems.end());
+      add(check_state_dirs({{c.spec.name, "IPT_LOG_DIR", p.log_file, options_.site_file}}, self,
+                           geteuid() == 0 ? ipt : std::nullopt, create));
     }
   }
   return all;

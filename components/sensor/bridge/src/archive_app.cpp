@@ -58,19 +58,14 @@ int run_archive(const cli::Context& ctx) {
   ipt::service::notify_ready("archiving");
   double last_log_s = ipt::time::monotonic_s();
   while (!ipt::shutdown::requested()) {
-    std::deque<ipt::msg::NodeData> batch;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      batch.swap(queue);
-    }
     // A chunk is acknowledged only once it is committed. A commit that fails (disk full, file
     // made read-only, I/O error) is rolled back, nothing is acknowledged, and the chunk and all
-    // after it wait for the next try, with backoff: the bridge and the node keep their copies, so
-    // nothing is lost, and the archive recovers by itself when space returns.
-    if (store_failing && ipt::time::monotonic_s() < retry_at_s) {
+    // after it wait in the queue for the next try, with backoff: the bridge and the node keep
+    // their copies, so nothing is lost, and the archive recovers by itself when space returns.
+    std::deque<ipt::msg::NodeData> batch;
+    if (!store_failing || ipt::time::monotonic_s() >= retry_at_s) {
       std::lock_guard<std::mutex> lock(mutex);
-      queue.insert(queue.begin(), batch.begin(), batch.end());
-      batch.clear();
+      batch.swap(queue);
     }
     for (std::size_t i = 0; i < batch.size(); ++i) {
       const auto& d = batch[i];
