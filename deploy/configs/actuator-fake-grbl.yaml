@@ -43,3 +43,4 @@ faults:
   alarm_code: 1               # 1 hard limit or 2 soft limit, both critical (default 1)
   drop_ok_on_jog: 0           # the Nth jog runs but its ok is lost; 0 = never (default 0)
   silent_after_s: -1.0        # stop answering anything after this wall time; s, -1 = never (default -1)
+  brownout_on_first_byte: false  # the first byte after the first banner reboots the board (default false)

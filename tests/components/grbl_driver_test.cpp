@@ -383,7 +383,9 @@ TEST(GrblDriver, NoBannerIsAFault) {
 TEST(GrblDriver, NotReadyUntilTheBringUpIsOver) {
   // The banner comes 1 s late: until it and the unlock are through, the controller says "not
   // ready" (the estimator and mission wait for it), and a move is refused as bring-up in progress.
-  Rig rig({"boot_delay_s=1", "start_x_mm=400", "start_y_mm=400"});
+  GrblParams gp;
+  gp.boot_wait_s = 2.0;  // longer than the boot: no 0x18 races the DTR banner (the next test has that race)
+  Rig rig({"boot_delay_s=1", "start_x_mm=400", "start_y_mm=400"}, gp);
   rig.ctl->update(ipt::time::monotonic_s());
   EXPECT_FALSE(rig.ctl->status().ready) << rig.describe();
   rig.command(CommandKind::kMoveTo, 0.5, 0.3);
@@ -392,6 +394,22 @@ TEST(GrblDriver, NotReadyUntilTheBringUpIsOver) {
   ASSERT_TRUE(rig.run_until([](const GantryStatus& s) { return s.ready; }, 5.0)) << rig.describe();
   ASSERT_TRUE(rig.run_until(settled, 5.0)) << rig.describe();
   EXPECT_TRUE(rig.ctl->status().ready);
+}
+
+// The board reboots just after its first banner (a brown-out, or our 0x18 racing the DTR boot):
+// the $I and the `?` the driver sent after that banner die in the reboot (serial.c flushes its
+// buffers on reset) and a second banner follows. The bring-up starts over and waits for no
+// answer to the lost `?`: the controller settles and stays settled past the status timeout.
+TEST(GrblDriver, RebootRightAfterTheBannerStartsTheBringUpOver) {
+  Rig rig({"faults.brownout_on_first_byte=true", "boot_delay_s=0.3"});
+  ASSERT_TRUE(rig.run_until(settled, 6.0)) << rig.describe();
+  const std::string log = rig.fake->log();
+  const std::size_t first = log.find("state Boot");
+  ASSERT_NE(first, std::string::npos) << log;
+  EXPECT_NE(log.find("state Boot", first + 1), std::string::npos) << "no second boot: the knob did not fire\n" << log;
+  const double status_timeout_s = GrblParams{}.status_timeout_s;
+  EXPECT_FALSE(rig.run_until(faulted, status_timeout_s + 0.5)) << rig.describe();
+  EXPECT_TRUE(rig.ctl->status().ready) << rig.describe();
 }
 
 TEST(GrblDriver, ErrorReplyFailsTheMoveOnly) {

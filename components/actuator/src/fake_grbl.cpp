@@ -60,6 +60,9 @@ config::Schema fake_grbl_schema() {
   s.add_int("faults.alarm_code", d.alarm_code, 1, 2, "", "GRBL alarm used by alarm_on_jog: 1 hard limit, 2 soft limit (both critical)");
   s.add_int("faults.drop_ok_on_jog", d.drop_ok_on_jog, 0, 1000000, "", "Failure knob: the Nth jog runs but its ok is lost (0 = never)");
   s.add_double("faults.silent_after_s", d.silent_after_s, -1.0, 1e6, "s", "Failure knob: stop answering anything after this wall time (-1 = never)");
+  s.add_bool("faults.brownout_on_first_byte", d.brownout_on_first_byte,
+             "Failure knob: the first byte after the first banner reboots the board (a brown-out as the motor supply comes up): "
+             "that write is lost and a second banner follows boot_delay_s later");
   return s;
 }
 
@@ -102,6 +105,7 @@ FakeGrblParams fake_grbl_params(const config::Config& c) {
   p.alarm_code = static_cast<int>(c.get_int("faults.alarm_code"));
   p.drop_ok_on_jog = static_cast<int>(c.get_int("faults.drop_ok_on_jog"));
   p.silent_after_s = c.get_double("faults.silent_after_s");
+  p.brownout_on_first_byte = c.get_bool("faults.brownout_on_first_byte");
   if (p.soft_limits && !p.homing_enabled) {
     throw config::ConfigError("soft_limits (GRBL $20=1) needs homing_enabled ($22=1): GRBL refuses it with error:10");
   }
@@ -154,6 +158,7 @@ void FakeGrbl::power_up(double now_s) {
 void FakeGrbl::send_banner() {
   // report.c report_init_message: "\r\nGrbl 1.1h ['$' for help]\r\n"; protocol.c
   // protocol_main_loop: the alarm-lock message when the state is Alarm.
+  ++banners_sent_;
   send("");
   send("Grbl " + p_.version + " ['$' for help]");
   if (st_ == St::kAlarm) send("[MSG:'$H'|'$X' to unlock]");
@@ -206,6 +211,11 @@ void FakeGrbl::receive(const std::string& bytes, double now_s) {
   if (p_.silent_after_s >= 0 && now_s - started_s_ > p_.silent_after_s) return;
   for (char c : bytes) {
     const auto u = static_cast<unsigned char>(c);
+    if (p_.brownout_on_first_byte && !browned_out_ && banners_sent_ > 0 && !booting_) {
+      browned_out_ = true;  // a hardware reset: this byte and the rest of the write are lost
+      power_up(now_s);
+      continue;
+    }
     // serial.c ISR(SERIAL_RX): realtime bytes are picked off the stream, even inside a line.
     if (c == 0x18) {
       soft_reset(now_s);

@@ -98,7 +98,10 @@ void GrblGantry::begin_bringup(double now_s) {
 void GrblGantry::after_banner(double now_s) {
   settings_.clear();
   force_origin_ = false;
+  // A banner means the controller has just (re)booted: what we sent before it, a `?` included,
+  // went into the reboot and will never be answered (serial.c flushes its buffers on reset).
   pending_.clear();
+  status_outstanding_ = false;
   link_ = Link::kAwaitInfo;
   send_line("$I", Purpose::kInfo, now_s);
 }

@@ -82,6 +82,7 @@ struct FakeGrblParams {
   int alarm_code{1};               // 1 (hard limit) or 2 (soft limit): both critical
   int drop_ok_on_jog{0};           // Nth jog runs but its ok is never sent (0 = never)
   double silent_after_s{-1.0};     // stop answering anything after this wall time (<0 = never)
+  bool brownout_on_first_byte{false};  // the first byte after the first banner reboots the board
 };
 
 config::Schema fake_grbl_schema();
@@ -169,6 +170,8 @@ class FakeGrbl {
   int ovr_counter_{0};
   double started_s_{-1.0};
   bool silent_{false};
+  int banners_sent_{0};
+  bool browned_out_{false};
   double jog_start_s_{0.0};
 };
 
