@@ -95,8 +95,8 @@ protocol:
   command_tries: 3
   # Acknowledged move until SETTLED (80 cm diagonal at 3 cm/s is 38 s; a bent move at most ~57 s) [s] range [1, 3600] s
   move_timeout_s: 90
-  # No GantryState at all for this long -> FAILED (the actuator heartbeats at >= 1 Hz) [s] range [0.2, 600] s
-  gantry_silent_s: 3
+  # No GantryState at all for this long -> FAILED (the actuator heartbeats at >= 1 Hz; covers a supervised restart of ipt-actuator) [s] range [0.2, 600] s
+  gantry_silent_s: 6
   # Wait for the first SETTLED state of a run (includes homing) [s] range [0.5, 3600] s
   settle_timeout_s: 30
   # A declared alignment whose final reading (above the far-field floor) is below this share of what the model expects there fails as inconsistent instead of charging off the coil; 0 = no check range [0, 1]

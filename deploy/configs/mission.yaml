@@ -19,8 +19,8 @@ status_period_s: 1
 faults:
   # Wait for actuator, estimator and sensor to appear after a command [s] range [0.5, 600] s
   startup_wait_s: 10
-  # No GantryState this long -> FAILED (actuator heartbeats >= 1 Hz) [s] range [0.2, 600] s
-  actuator_silent_s: 3
+  # No GantryState this long -> FAILED (actuator heartbeats >= 1 Hz; covers a supervised restart of ipt-actuator) [s] range [0.2, 600] s
+  actuator_silent_s: 6
   # No TransmitterSample this long -> FAILED (20 Hz stream; covers a supervised restart of ipt-sensor) [s] range [0.1, 600] s
   sensor_silent_s: 6
   # No AlignmentEstimate this long while aligning -> FAILED (covers a supervised restart of ipt-estimator) [s] range [0.2, 600] s

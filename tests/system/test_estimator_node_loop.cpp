@@ -203,6 +203,42 @@ TEST_F(LoopTest, ANewRunGivesARestartedActuatorTheWholeAllowance) {
   EXPECT_NE(loop->fault_text().find("actuator silent"), std::string::npos) << loop->fault_text();
 }
 
+// Issue 12: an actuator killed and restarted mid-run (a new incarnation in its GantryState) forgot
+// the move, and the gantry may stand elsewhere. The move under way and the reading under way are
+// void; the loop measures again where the new process settles, at the pose it reports.
+TEST_F(LoopTest, ARestartedActuatorVoidsTheMoveAndTheReadingUnderWay) {
+  auto with = [](GantryObservation g, std::int64_t incarnation) {
+    g.incarnation_ns = incarnation;
+    return g;
+  };
+  loop->on_gantry_state(with(settled(0.4, 0.4), 100), 0.0);
+  start(0.0);
+  loop->on_answer(ok(out.requests.at(0).id, 0.3), 0.6);
+  ASSERT_EQ(out.commands.size(), 1u);
+  ASSERT_EQ(loop->state(), LoopState::kMoving);
+  // Moving: the old process dies, the new one reports SETTLED at its start pose, command 0.
+  loop->on_gantry_state(with(settled(0.1, 0.7), 200), 1.0);
+  EXPECT_TRUE(loop->running()) << loop->fault_text();
+  ASSERT_EQ(out.requests.size(), 2u) << "no reading where the restarted actuator settled";
+  EXPECT_DOUBLE_EQ(out.requests[1].pose.x_m, 0.1);
+  EXPECT_DOUBLE_EQ(out.requests[1].pose.y_m, 0.7);
+  // Measuring: another restart; the reading at (0.1, 0.7) is dropped, its answer not fused.
+  const auto voided = out.requests[1].id;
+  loop->on_gantry_state(with(settled(0.4, 0.4), 300), 1.2);
+  ASSERT_EQ(out.requests.size(), 3u);
+  EXPECT_DOUBLE_EQ(out.requests[2].pose.x_m, 0.4);
+  loop->on_answer(ok(voided, 0.9), 1.6);
+  EXPECT_EQ(loop->session().readings(), 1) << "the reading taken across the restart was fused";
+  loop->on_answer(ok(out.requests[2].id, 0.3), 1.7);
+  EXPECT_EQ(loop->session().readings(), 2);
+  // A restarted controller that lost its position is homed first.
+  GantryObservation unknown = with(settled(0.0, 0.0), 400);
+  unknown.phase = GantryPhase::kUnknown;
+  loop->on_gantry_state(unknown, 2.0);
+  ASSERT_FALSE(out.commands.empty());
+  EXPECT_EQ(out.commands.back().kind, GantryCommandKind::kHome);
+}
+
 TEST_F(LoopTest, GantryFaultEndsTheRun) {
   loop->on_gantry_state(settled(0.4, 0.4), 0.0);
   start(0.0);

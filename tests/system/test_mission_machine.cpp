@@ -21,10 +21,11 @@ struct FakeOutbox : Outbox {
   bool reachable{true};
   std::vector<std::uint64_t> starts, cancels, stops;
   std::vector<Status> statuses;
+  std::vector<std::pair<std::uint64_t, Pose>> moves;
   bool estimator_reachable() override { return reachable; }
   void alignment_start(std::uint64_t id, const std::string&, double, double, std::uint64_t) override { starts.push_back(id); }
   void alignment_cancel(std::uint64_t id) override { cancels.push_back(id); }
-  void gantry_move(std::uint64_t, const Pose&) override {}
+  void gantry_move(std::uint64_t id, const Pose& p) override { moves.emplace_back(id, p); }
   void gantry_stop(std::uint64_t id) override { stops.push_back(id); }
   void measurement_request(std::uint64_t, bool, const std::string&, const Pose&, double, std::uint64_t) override {}
   void node_data_ack(const std::string&, std::uint32_t, std::uint32_t) override {}
@@ -39,6 +40,8 @@ class MissionTest : public ::testing::Test {
   double t{0.0};
   std::int64_t wall{1'000'000'000};
   std::int64_t tx_ns{0};
+  std::int64_t incarnation{1};  // of the actuator process
+  Pose gantry_pose{0.4, 0.4};
 
   void SetUp() override {
     cfg.target_energy_j = 10.0;
@@ -51,7 +54,8 @@ class MissionTest : public ::testing::Test {
     GantryObservation g;
     g.phase = phase;
     g.ready = ready;
-    g.pose = {0.4, 0.4};
+    g.pose = gantry_pose;
+    g.incarnation_ns = incarnation;
     g.command_id = cmd;
     g.result = r;
     g.fault_text = text;
@@ -253,6 +257,56 @@ TEST(MissionJournalFile, RoundTripAndTornOrForeignFilesAreNotResumed) {
   rmdir(dir);
 }
 
+// Issue 12: the actuator killed and restarted while charging. The new process (another incarnation)
+// first reports it is starting, then SETTLED at home: the charge pauses (no energy counted away
+// from the pose), the gantry is sent back once ready, and charging goes on when it SETTLED there.
+TEST_F(MissionTest, ActuatorRestartWhileChargingMovesBackAndPausesTheCharge) {
+  start_recharge();
+  const auto id = m->status().mission_id;
+  run(0.5, true, true, id);
+  estimate(RunState::kConverged, id);
+  ASSERT_EQ(m->phase(), Phase::kCharging);
+  run(0.3);
+  const double before = m->status().energy_delivered_j;
+  ASSERT_GT(before, 0.0);
+  incarnation = 2;
+  gantry_pose = {0.002, 0.002};
+  gantry(GantryPhase::kHoming, 0, CommandResult::kNone, "", false);
+  for (int i = 0; i < 20; ++i) tx();
+  EXPECT_TRUE(out.moves.empty()) << "a move sent before the restarted actuator is ready is refused";
+  run(0.5);  // SETTLED at home, ready
+  ASSERT_EQ(out.moves.size(), 1u);
+  EXPECT_DOUBLE_EQ(out.moves[0].second.x_m, 0.4);
+  EXPECT_DOUBLE_EQ(out.moves[0].second.y_m, 0.4);
+  EXPECT_DOUBLE_EQ(m->status().energy_delivered_j, before) << "energy counted away from the charging pose";
+  EXPECT_EQ(m->phase(), Phase::kCharging);
+  const auto back = out.moves[0].first;
+  gantry_pose = {0.4, 0.4};
+  gantry(GantryPhase::kSettled, back, CommandResult::kCompleted);
+  run(2.0);
+  EXPECT_EQ(m->phase(), Phase::kDone) << m->status().error_text;
+  EXPECT_GE(m->status().energy_delivered_j, 10.0);
+  EXPECT_EQ(out.moves.size(), 1u);
+}
+
+// A restarted actuator that never comes back ready ends the charge FAILED, saying so.
+TEST_F(MissionTest, ActuatorRestartWhileChargingThatNeverGetsReadyFails) {
+  start_recharge();
+  const auto id = m->status().mission_id;
+  run(0.5, true, true, id);
+  estimate(RunState::kConverged, id);
+  ASSERT_EQ(m->phase(), Phase::kCharging);
+  incarnation = 2;
+  for (int i = 0; i < 400 && m->phase() == Phase::kCharging; ++i) {
+    t += 0.05;
+    tx();
+    gantry(GantryPhase::kUnknown, 0, CommandResult::kNone, "", false);
+    m->on_tick(t);
+  }
+  EXPECT_EQ(m->phase(), Phase::kFailed);
+  EXPECT_NE(m->status().error_text.find("actuator restarted while charging"), std::string::npos) << m->status().error_text;
+}
+
 TEST_F(MissionTest, EnergyIsNotIntegratedAcrossAGapInTheStream) {
   start_recharge();
   estimate(RunState::kConverged, m->status().mission_id);
@@ -280,7 +334,7 @@ TEST_F(MissionTest, RefusedMoveFails) {
 
 TEST_F(MissionTest, SilentActuatorFails) {
   start_recharge();
-  run(5.0, true, false, m->status().mission_id);
+  run(cfg.actuator_silent_s + 2.0, true, false, m->status().mission_id);
   EXPECT_EQ(m->phase(), Phase::kFailed);
   EXPECT_NE(m->status().error_text.find("actuator silent"), std::string::npos) << m->status().error_text;
 }
@@ -398,7 +452,7 @@ TEST_F(MissionTest, CommandsOutOfBoundsAreRejectedNamingTheField) {
 
 TEST_F(MissionTest, NewMissionAfterAFailureStartsAfresh) {
   start_recharge();
-  run(5.0, true, false, m->status().mission_id);
+  run(cfg.actuator_silent_s + 2.0, true, false, m->status().mission_id);
   ASSERT_EQ(m->phase(), Phase::kFailed);
   // The actuator comes back (a restarted process): a new command runs normally.
   wall += 1000;

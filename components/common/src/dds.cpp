@@ -77,7 +77,12 @@ void apply_discovery_server(fdds::DomainParticipantQos& qos, const std::string& 
   }
   spdlog::debug("participant profile '{}': discovery server {}:{}", profile, address, port);
 }
+// Set when the program loads, before main: one value per process, new on every restart.
+const std::int64_t g_incarnation_ns = ipt::time::now_ns();
+
 }  // namespace
+
+std::int64_t incarnation_ns() { return g_incarnation_ns; }
 
 void load_profiles(const std::string& path) {
   static std::mutex mutex;

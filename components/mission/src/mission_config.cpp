@@ -25,7 +25,7 @@ config::Schema mission_schema() {
                "ipt-mission resumes it; relative = in the working folder (the site's IPT_STATE_DIR); empty = off");
   s.add_double("status_period_s", 1.0, 0.05, 60.0, "s", "MissionStatus heartbeat (it is also published on every change)");
   s.add_double("faults.startup_wait_s", 10.0, 0.5, 600.0, "s", "Wait for actuator, estimator and sensor to appear after a command");
-  s.add_double("faults.actuator_silent_s", 3.0, 0.2, 600.0, "s", "No GantryState this long -> FAILED (actuator heartbeats >= 1 Hz)");
+  s.add_double("faults.actuator_silent_s", 6.0, 0.2, 600.0, "s", "No GantryState this long -> FAILED (actuator heartbeats >= 1 Hz; covers a supervised restart of ipt-actuator)");
   s.add_double("faults.sensor_silent_s", 6.0, 0.1, 600.0, "s", "No TransmitterSample this long -> FAILED (20 Hz stream; covers a supervised restart of ipt-sensor)");
   s.add_double("faults.estimator_silent_s", 8.0, 0.2, 600.0, "s", "No AlignmentEstimate this long while aligning -> FAILED (covers a supervised restart of ipt-estimator)");
   s.add_double("faults.control_retry_s", 2.0, 0.1, 60.0, "s", "Re-send AlignmentControl START until the estimator reports the mission").advanced();

@@ -199,6 +199,8 @@ void MissionMachine::start_alignment(double now_s) {
 void MissionMachine::start_charging(double now_s) {
   status_.phase = Phase::kCharging;
   phase_started_s_ = now_s;
+  charge_pose_.reset();
+  if (gantry_) charge_pose_ = gantry_->pose;
   const double h = status_.estimate_h_m > 0 ? status_.estimate_h_m : cfg_.default_distal_m;
   std::optional<double> eta;
   if (hooks_.efficiency_at) eta = hooks_.efficiency_at(h);
@@ -224,8 +226,15 @@ void MissionMachine::after_charging(double now_s) {
 }
 
 void MissionMachine::on_gantry_state(const GantryObservation& g, double now_s) {
+  const bool restarted = gantry_ && gantry_->incarnation_ns != 0 && g.incarnation_ns != 0 &&
+                         g.incarnation_ns != gantry_->incarnation_ns;
   gantry_ = g;
   gantry_seen_s_ = now_s;
+  if (restarted) {
+    last_pose_.reset();  // the jump to where the new process says it is was no travel
+    baseline_command_id_ = g.command_id;  // its last result is not this mission's doing
+    if (running() && status_.phase == Phase::kCharging) on_actuator_restart(now_s);
+  }
   if (resume_baseline_) {
     baseline_command_id_ = g.command_id;
     resume_baseline_ = false;
@@ -258,6 +267,29 @@ void MissionMachine::on_gantry_state(const GantryObservation& g, double now_s) {
     fail(std::string(g.result == CommandResult::kRefused ? "move refused" : "move failed") + " by the actuator: " +
              g.fault_text,
          now_s);
+    return;
+  }
+  if (status_.phase == Phase::kCharging && !charge_pose_ && step_ != Step::kRealign && trusted &&
+      g.phase == GantryPhase::kSettled) {
+    charge_pose_ = g.pose;  // charging resumed by a restarted ipt-mission: the gantry stands where it charges
+  }
+  if (step_ == Step::kRealign) {
+    if (command_id_ == 0 && trusted && g.phase == GantryPhase::kSettled) {
+      // Bring-up over: move back to where charging stands.
+      command_id_ = next_id_++;
+      command_tries_ = 0;
+      command_acked_ = false;
+      send_move(now_s);
+    } else if (command_id_ != 0 && g.command_id == command_id_) {
+      command_acked_ = true;
+      if (g.phase == GantryPhase::kSettled && g.result == CommandResult::kCompleted) {
+        spdlog::info("gantry back at the charging pose ({:.4f}, {:.4f}) m after the actuator restart: charging goes on",
+                     move_target_.x_m, move_target_.y_m);
+        step_ = Step::kNone;
+        command_id_ = 0;
+        last_tx_.reset();  // no energy for the time spent away
+      }
+    }
     return;
   }
   if (step_ == Step::kSweepMove && g.command_id == command_id_) {
@@ -319,6 +351,10 @@ void MissionMachine::on_transmitter(const TransmitterObservation& t, double now_
   const std::optional<TransmitterObservation> prev = last_tx_;
   last_tx_ = t;
   if (status_.phase != Phase::kCharging) return;
+  if (step_ == Step::kRealign) {
+    last_tx_.reset();  // the gantry is away from the charging pose: nothing counts
+    return;
+  }
   // The node's measured voltage whenever it is fresh for the node's own report period: a LoRa
   // node reports every few seconds, far beyond receiver_stale_s, and its reading, taken while
   // this charge runs (the gantry stands still, the inverter is on), holds until the next report.
@@ -443,7 +479,25 @@ void MissionMachine::next_sweep_point(double now_s) {
 void MissionMachine::send_move(double now_s) {
   ++command_tries_;
   command_deadline_s_ = now_s + cfg_.command_ack_timeout_s;
-  out_.gantry_move(command_id_, sweep_plan_[sweep_index_].first);
+  if (step_ == Step::kSweepMove) move_target_ = sweep_plan_[sweep_index_].first;
+  out_.gantry_move(command_id_, move_target_);
+}
+
+// The actuator came back as a new process while charging: whatever it was told is forgotten and
+// the gantry may stand elsewhere. Charging pauses (no energy counted) until it is back.
+void MissionMachine::on_actuator_restart(double now_s) {
+  if (!charge_pose_) {
+    fail("actuator restarted while charging, and the charging pose is unknown", now_s);
+    return;
+  }
+  spdlog::warn("actuator restarted while charging mission {}: pausing the charge, moving the gantry back to ({:.4f}, {:.4f}) m",
+               status_.mission_id, charge_pose_->x_m, charge_pose_->y_m);
+  step_ = Step::kRealign;
+  move_target_ = *charge_pose_;
+  command_id_ = 0;  // sent once the restarted actuator is ready
+  command_acked_ = false;
+  realign_since_s_ = now_s;
+  changed();
 }
 
 void MissionMachine::send_request(double now_s) {
@@ -503,14 +557,20 @@ void MissionMachine::on_tick(double now_s) {
         return;
       }
     }
-    if (step_ == Step::kSweepMove && now_s > command_deadline_s_) {
+    if (step_ == Step::kRealign && command_id_ == 0 && now_s - realign_since_s_ > cfg_.startup_wait_s) {
+      fail("actuator restarted while charging and was not ready again within " + fmt_s(cfg_.startup_wait_s), now_s);
+      return;
+    }
+    const bool moving = step_ == Step::kSweepMove || (step_ == Step::kRealign && command_id_ != 0);
+    if (moving && now_s > command_deadline_s_) {
+      const std::string what = step_ == Step::kRealign ? "move back to the charging pose" : "sweep move";
       if (command_acked_) {
         if (now_s > command_deadline_s_ + cfg_.move_timeout_s) {
-          fail("sweep move did not finish within " + fmt_s(cfg_.move_timeout_s), now_s);
+          fail(what + " did not finish within " + fmt_s(cfg_.move_timeout_s), now_s);
           return;
         }
       } else if (command_tries_ >= cfg_.command_tries) {
-        fail("actuator did not acknowledge sweep move after " + std::to_string(command_tries_) + " tries", now_s);
+        fail("actuator did not acknowledge " + what + " after " + std::to_string(command_tries_) + " tries", now_s);
         return;
       } else {
         send_move(now_s);

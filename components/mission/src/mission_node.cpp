@@ -251,7 +251,8 @@ int run_mission_node(const cli::StandardOptions& options, const config::Config& 
         if (!mine(g.vehicle_id())) return;
         GantryObservation o{dds::from_msg(g.phase()), {g.pose().x_m(), g.pose().y_m()}, g.command_id(),
                             dds::from_msg(g.command_result()), g.fault_code(), g.fault_text().to_string(),
-                            {g.workspace_max().x_m(), g.workspace_max().y_m()}, g.ready()};
+                            {g.workspace_max().x_m(), g.workspace_max().y_m()}, g.ready(),
+                            g.meta().incarnation_ns()};
         events.post([&machine, o, now] { machine.on_gantry_state(o, now()); });
       });
   dds::Reader<msg::AlignmentEstimatePubSubType> estimates(

@@ -124,11 +124,29 @@ void AlignmentLoop::on_cancel(std::uint64_t mission_id, double now_s) {
 }
 
 void AlignmentLoop::on_gantry_state(const GantryObservation& s, double now_s) {
+  const bool restarted = gantry_ && gantry_->incarnation_ns != 0 && s.incarnation_ns != 0 &&
+                         s.incarnation_ns != gantry_->incarnation_ns;
   gantry_ = s;
   gantry_seen_s_ = now_s;
+  if (restarted) history_.clear();  // poses of the old process say nothing about where it stands now
   history_.push_back({s.source_time_ns, s.pose});
   while (history_.size() > 512) history_.pop_front();
   if (!running()) return;
+  if (restarted && (state_ == LoopState::kMoving || state_ == LoopState::kMeasuring || state_ == LoopState::kWaitSettled)) {
+    // The restarted actuator forgot our command, and the gantry may stand elsewhere (a GRBL board
+    // reboots and homes when its port is opened; the twin starts at its start pose): a reading
+    // under way is at a pose nobody knows. Drop both and measure wherever it next settles (homing
+    // it first if it lost its position); the planner goes on from there.
+    spdlog::warn("actuator restarted while {} in alignment {}: its command is void; measuring again where it settles",
+                 state_ == LoopState::kMoving ? "moving" : state_ == LoopState::kMeasuring ? "measuring" : "settling",
+                 mission_id_);
+    pending_.clear();
+    on_move_buffer_.clear();
+    command_id_ = 0;
+    command_acked_ = false;
+    state_ = LoopState::kWaitSettled;
+    settle_deadline_s_ = now_s + protocol_.settle_timeout_s;
+  }
 
   if (s.phase == GantryPhase::kFault) {
     fail("gantry fault" + (s.fault_code != 0 ? " (code " + std::to_string(s.fault_code) + ")" : std::string()) +

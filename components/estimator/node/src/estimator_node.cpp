@@ -168,6 +168,7 @@ int run_estimator_node(const cli::StandardOptions& options, const config::Config
         o.fault_text = g.fault_text().to_string();
         o.source_time_ns = g.meta().source_time_ns();
         o.ready = g.ready();
+        o.incarnation_ns = g.meta().incarnation_ns();
         events.post([&loop, o, now] { loop.on_gantry_state(o, now()); });
       });
   dds::Reader<msg::MeasurementAnswerPubSubType> answers(

@@ -69,7 +69,7 @@ config::Schema estimator_node_schema() {
   s.add_double("protocol.command_ack_timeout_s", 1.0, 0.05, 30.0, "s", "Wait for a GantryState naming the command before re-sending it");
   s.add_int("protocol.command_tries", 3, 1, 20, "", "Tries of one gantry command before FAILED");
   s.add_double("protocol.move_timeout_s", 90.0, 1.0, 3600.0, "s", "Acknowledged move until SETTLED (80 cm diagonal at 3 cm/s is 38 s; a bent move at most ~57 s)");
-  s.add_double("protocol.gantry_silent_s", 3.0, 0.2, 600.0, "s", "No GantryState at all for this long -> FAILED (the actuator heartbeats at >= 1 Hz)");
+  s.add_double("protocol.gantry_silent_s", 6.0, 0.2, 600.0, "s", "No GantryState at all for this long -> FAILED (the actuator heartbeats at >= 1 Hz; covers a supervised restart of ipt-actuator)");
   s.add_double("protocol.settle_timeout_s", 30.0, 0.5, 3600.0, "s", "Wait for the first SETTLED state of a run (includes homing)");
   s.add_double("protocol.converge_min_fraction", 0.5, 0.0, 1.0, "",
                "A declared alignment whose final reading (above the far-field floor) is below this share of what "

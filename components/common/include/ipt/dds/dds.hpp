@@ -157,7 +157,12 @@ inline fdds::DataReaderQos reader_qos(Participant& participant, const std::strin
   return qos;
 }
 
-// Fills the SampleMeta of an outgoing sample: version, per-writer sequence, publish time.
+// This process's incarnation: its start time (the first call), ns since Unix epoch. Every sample
+// it writes carries it, so a reader tells a restarted peer from one that just went quiet.
+std::int64_t incarnation_ns();
+
+// Fills the SampleMeta of an outgoing sample: version, per-writer sequence, publish time,
+// incarnation.
 template <class Meta>
 void stamp(Meta& meta, std::uint64_t sequence_number, std::int64_t source_time_ns,
            std::uint16_t version) {
@@ -165,6 +170,7 @@ void stamp(Meta& meta, std::uint64_t sequence_number, std::int64_t source_time_n
   meta.sequence_number(sequence_number);
   meta.source_time_ns(source_time_ns);
   meta.publish_time_ns(ipt::time::now_ns());
+  meta.incarnation_ns(incarnation_ns());
 }
 
 struct WriterEvents {

@@ -71,7 +71,7 @@ struct MissionConfig {
   double status_period_s{1.0};
   // Faults.
   double startup_wait_s{10.0};
-  double actuator_silent_s{3.0};
+  double actuator_silent_s{6.0};
   double sensor_silent_s{6.0};
   double estimator_silent_s{8.0};
   double control_retry_s{2.0};
@@ -124,6 +124,7 @@ struct GantryObservation {
   std::string fault_text;
   Pose workspace_max{0.8, 0.8};  // soft limits the actuator reports
   bool ready{true};              // the actuator's bring-up is over: it accepts commands
+  std::int64_t incarnation_ns{0};  // the actuator process's start: a new value is a restarted actuator
 };
 
 struct EstimateObservation {
@@ -251,7 +252,7 @@ class MissionMachine {
   void set_journal(std::function<void(const Snapshot&)> journal) { journal_ = std::move(journal); }
 
  private:
-  enum class Step { kNone, kWaitPeers, kWaitAligned, kSweepMove, kSweepMeasure };
+  enum class Step { kNone, kWaitPeers, kWaitAligned, kSweepMove, kSweepMeasure, kRealign };
 
   void begin(const Command& c, Phase phase, double now_s);
   void reject(const Command& c, const std::string& why, double now_s);
@@ -266,6 +267,7 @@ class MissionMachine {
   void plan_sweep();
   void next_sweep_point(double now_s);
   void send_move(double now_s);
+  void on_actuator_restart(double now_s);
   void send_request(double now_s);
   void complete_sweep(double now_s);
   bool running() const;
@@ -308,6 +310,11 @@ class MissionMachine {
   // Charging.
   double model_efficiency_{0.0};
   std::string power_source_;
+  // Where charging stands (the gantry's settled pose when it began): a restarted actuator may have
+  // moved the gantry (GRBL homes after its reboot), so the mission moves it back here (Step
+  // kRealign) and counts no energy until it has SETTLED here again.
+  std::optional<Pose> charge_pose_;
+  double realign_since_s_{0.0};
 
   // Collecting. DONE needs the node's own word: a NodeStatus with stored_records 0. A quiet link
   // (collect_idle_s without new data) is no proof: the node or the bridge may be frozen.
@@ -325,6 +332,7 @@ class MissionMachine {
   std::vector<int> sweep_repeat_;
   std::size_t sweep_index_{0};
   std::vector<SweepPoint> sweep_points_;
+  Pose move_target_;  // of command_id_ (a sweep point, or the charging pose)
   std::uint64_t command_id_{0};
   int command_tries_{0};
   bool command_acked_{false};

@@ -54,7 +54,7 @@ struct ProtocolConfig {
   double command_ack_timeout_s{1.0};   // until a GantryState names our command_id
   int command_tries{3};
   double move_timeout_s{90.0};         // acknowledged move until SETTLED + COMPLETED
-  double gantry_silent_s{3.0};         // no GantryState at all for this long -> FAILED
+  double gantry_silent_s{6.0};         // no GantryState at all for this long -> FAILED
   double settle_timeout_s{20.0};       // waiting for the first SETTLED (incl. homing)
   bool home_if_unknown{true};          // GANTRY_UNKNOWN at start -> send GANTRY_HOME first
   double speed_m_s{0.0};               // requested feed speed, 0 = actuator's default
@@ -97,6 +97,7 @@ struct GantryObservation {
   std::string fault_text;
   std::int64_t source_time_ns{0};
   bool ready{true};  // the actuator's bring-up is over: it accepts commands
+  std::int64_t incarnation_ns{0};  // the actuator process's start: a new value is a restarted actuator
 };
 
 struct AnswerObservation {
