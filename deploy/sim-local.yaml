@@ -15,7 +15,7 @@ defaults:
   host: local
   profiles: qos/profiles.xml          # QoS roles (stream, command, state, field link)
   stop_timeout_s: 5                   # SIGTERM, then SIGKILL after this, s
-  restart: {policy: on-failure, max_restarts: 3, delay_s: 1, max_delay_s: 8, stable_s: 30}   # 1, 2, 4, 8 s; budget back after 30 s up
+  restart: {policy: on-failure, max_restarts: 5, delay_s: 1, max_delay_s: 8, stable_s: 15}   # 1, 2, 4, 8, 8 s; budget and delay back after 15 s up
   watchdog_s: 10                      # each component pings WATCHDOG=1 (sd_notify) at 5 s; silent 10 s = frozen: killed, restarted
 components:
   # Gantry twin: kinematic 80 x 80 cm gantry at 3 cm/s, simulated 10x faster than real time.

@@ -35,6 +35,11 @@ if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/archive_disk_full_test.sh ${_field_bin} ${_field_profiles} 81)
   set_tests_properties(field_archive_disk_full_recovers PROPERTIES TIMEOUT 150 LABELS "field;root"
                        SKIP_RETURN_CODE 77)
+  # The bridge's custody store on a full disk (root): stays up, keeps and acks nothing, recovers.
+  add_test(NAME field_bridge_disk_full_recovers
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bridge_disk_full_test.sh ${_field_bin} ${_field_profiles} 91)
+  set_tests_properties(field_bridge_disk_full_recovers PROPERTIES TIMEOUT 150 LABELS "field;root"
+                       SKIP_RETURN_CODE 77)
 endif()
 if(TARGET ipt-bridge AND TARGET ipt-node-sim AND TARGET ipt-node-archive)
   add_test(NAME field_link_mqtt

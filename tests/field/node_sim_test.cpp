@@ -1,5 +1,8 @@
 // Tier 1/3: the simulated node alone (store persistence, upload protocol, duty cycle, channel).
 #include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
 #include <unistd.h>
 
 #include <cstdio>
@@ -72,6 +75,51 @@ TEST(NodeStoreTest, SeedsThenReloadsExactly) {
   EXPECT_EQ(t.next_record_id(), 121u);
   EXPECT_EQ(t.next_sequence(), 1u);
   EXPECT_THROW(NodeStore::open(path, 8, seed_params_days(30), kNow, other), std::runtime_error);
+}
+
+// The twin's ledger lists every reading the node ever created, once, as the store had it, even
+// when the process dies between a store save and its ledger append (the restart catches up).
+TEST(NodeStoreTest, LedgerListsEveryCreatedReadingOnceAcrossDeletionsAndRestarts) {
+  TempDir dir;
+  const std::string path = dir.path + "/n.store", ledger = dir.path + "/n.ledger";
+  std::mt19937_64 rng(1);
+  auto s = NodeStore::open(path, 7, seed_params_days(2), kNow, rng);
+  s.set_ledger(ledger);
+  const auto seeded = s.records();
+  s.remove_range(1, 4);  // acknowledged and deleted: stays in the ledger
+  s.save();
+  s.take_reading(kNow + 3600, rng);
+  const auto made = s.records().rbegin()->second;
+  s.save();  // the ledger gets the new reading after the store holding it is on disk
+  // A crash after the store save but before the ledger append: the ledger lacks the next one.
+  s.take_reading(kNow + 7200, rng);
+  const auto unlogged = s.records().rbegin()->second;
+  s.set_ledger("");
+  s.save();
+  std::mt19937_64 other(2);
+  auto t = NodeStore::open(path, 7, seed_params_days(2), kNow, other);
+  t.set_ledger(ledger);  // the restart appends what the store has beyond the ledger
+  std::ifstream in(ledger);
+  std::map<std::uint32_t, std::string> lines;
+  std::string line;
+  int count = 0;
+  while (std::getline(in, line)) {
+    ++count;
+    std::istringstream ls(line);
+    std::string r;
+    std::uint32_t id = 0;
+    ls >> r >> id;
+    lines[id] = line;
+  }
+  auto text = [](const ipt::radio::StoredReading& x) {
+    return "R " + std::to_string(x.record_id) + " " + std::to_string(x.taken_time_s) + " " +
+           std::to_string(x.codes.vwc) + " " + std::to_string(x.codes.temperature) + " " +
+           std::to_string(x.codes.conductivity);
+  };
+  EXPECT_EQ(count, static_cast<int>(seeded.size()) + 2) << "a reading is listed twice or missing";
+  for (const auto& [id, r] : seeded) EXPECT_EQ(lines[id], text(r));
+  EXPECT_EQ(lines[made.record_id], text(made));
+  EXPECT_EQ(lines[unlogged.record_id], text(unlogged));
 }
 
 TEST(NodeStoreTest, SameSeedSameReadings) {

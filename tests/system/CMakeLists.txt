@@ -17,6 +17,19 @@ ipt_system_test(system_fault_actuator_restart fault_actuator_restart_test.sh 66 
 # ipt-mission SIGKILLed in ALIGNING, CHARGING, COLLECTING: restarted, it resumes its journal to DONE.
 ipt_system_test(system_fault_mission_restart_resumes fault_mission_restart_test.sh 79 400)
 ipt_system_test(system_mission_grbl_hwmon mission_grbl_hwmon_test.sh 62 200)
+# The fault matrix (issue 12): each of the seven components of the main job killed in ALIGNING,
+# CHARGING and COLLECTING and frozen 20 s once (one domain per component, 140-146); every mission
+# ends DONE or FAILED with a reason within 60 s, and every reading the node made is archived once.
+set(_ipt_fault_domain 140)
+foreach(_case actuator:ALIGNING sensor:ALIGNING estimator:ALIGNING mission:CHARGING node-archive:CHARGING node:CHARGING bridge:CHARGING)
+  string(REPLACE ":" ";" _parts ${_case})
+  list(GET _parts 0 _who)
+  list(GET _parts 1 _freeze)
+  add_test(NAME system_fault_matrix_${_who} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_matrix_test.sh
+           ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${_ipt_fault_domain} ${_who} ${_freeze})
+  set_tests_properties(system_fault_matrix_${_who} PROPERTIES TIMEOUT 480 SKIP_RETURN_CODE 77 LABELS "system;orchestration;fault")
+  math(EXPR _ipt_fault_domain "${_ipt_fault_domain} + 1")
+endforeach()
 ipt_system_test(system_fault_grbl_alarm fault_grbl_alarm_test.sh 63 200)
 # The grbl mission homing to the far corner ($23=0, soft limits on).
 ipt_system_test(system_mission_grbl_far_home mission_grbl_far_home_test.sh 77 200)

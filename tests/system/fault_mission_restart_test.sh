@@ -51,10 +51,9 @@ for case in estimator:ALIGNING sensor:CHARGING; do
   sys_check "$who/$phase: killed" [ -n "$pid" ]
   sys_check "$who/$phase: the mission ends DONE ($(json_str phase): $(json_str error_text))" [ "$(json_str phase)" = DONE ]
 done
-# ipt-mission frozen (SIGSTOP, never continued) while charging (its 4th death: the estimator and
-# sensor cases gave it more than sim-local's stable_s 30 s of good running, so its restart budget
-# of 3 is whole again): ipt-launch's watchdog (watchdog_s
-# 10 in sim-local.yaml) kills it once its WATCHDOG=1 pings stop, the restarted one resumes.
+# ipt-mission frozen (SIGSTOP, never continued) while charging (its 4th death, within sim-local's
+# budget of 5): ipt-launch's watchdog (watchdog_s 10 in sim-local.yaml) kills it once its
+# WATCHDOG=1 pings stop, the restarted one resumes.
 : > "$SYS_TMP/missionctl.out"
 sys_mission_bg recharge --timeout 150
 frozen=""

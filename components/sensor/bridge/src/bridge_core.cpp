@@ -45,6 +45,30 @@ void BridgeCore::count_bad(const std::string& reason, const std::string& detail)
 
 void BridgeCore::reject(const std::string& reason, const std::string& detail) { count_bad(reason, detail); }
 
+bool BridgeCore::with_store(const char* what, bool write, const std::function<void()>& step) {
+  try {
+    step();
+  } catch (const std::runtime_error& e) {
+    ++counters_.store_failures;
+    const std::int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                 std::chrono::steady_clock::now().time_since_epoch()).count();
+    auto& warned = store_warned_ns_[what];
+    if (!store_failing_ || warned == 0 || now - warned > 10 * kNsPerS) {
+      warned = now;
+      spdlog::error("bridge: store failing ({} so far) while {}: {}; nothing of it was kept or acknowledged (the node "
+                    "sends it again)", counters_.store_failures, what, e.what());
+    }
+    store_failing_ = true;
+    return false;
+  }
+  if (store_failing_ && write) {
+    store_failing_ = false;
+    store_warned_ns_.clear();
+    spdlog::info("bridge: store works again ({} failed steps before)", counters_.store_failures);
+  }
+  return true;
+}
+
 void BridgeCore::on_uplink(const std::uint8_t* data, std::size_t size, const RxMeta& meta, std::int64_t now_ns) {
   radio::Frame f;
   const auto r = radio::decode(data, size, f);
@@ -82,8 +106,9 @@ void BridgeCore::on_uplink(const std::uint8_t* data, std::size_t size, const RxM
     link.last_seq = f.sequence;
   }
   if (link.dev_eui.empty() || (!meta.dev_eui.empty() && meta.dev_eui != link.dev_eui)) {
-    link.dev_eui = meta.dev_eui.empty() ? "-" : meta.dev_eui;
-    store_.remember_node(node, f.node_id, meta.dev_eui);
+    if (with_store("remembering the node", true, [&] { store_.remember_node(node, f.node_id, meta.dev_eui); })) {
+      link.dev_eui = meta.dev_eui.empty() ? "-" : meta.dev_eui;
+    }
   }
   ++counters_.frames_ok;
 
@@ -95,12 +120,17 @@ void BridgeCore::on_uplink(const std::uint8_t* data, std::size_t size, const RxM
   }
   const auto& chunk = std::get<radio::DataChunk>(f.payload);
   const std::uint32_t chunk_id = chunk.first_record_id();
-  const auto fresh = store_.insert(node, chunk_id, chunk.records, now_ns);
+  std::vector<std::uint32_t> fresh, acked;
+  if (!with_store("storing a data chunk", true, [&] {
+        fresh = store_.insert(node, chunk_id, chunk.records, now_ns);
+        // The fleet may already hold some of these (the node lost our ack): ack them again now.
+        acked = store_.acked_in(node, chunk.first_record_id(), chunk.last_record_id());
+      })) {
+    return;
+  }
   counters_.records_new += fresh.size();
   counters_.records_duplicate += chunk.records.size() - fresh.size();
   spdlog::debug("bridge: {} chunk {} with {} readings, {} new", node, chunk_id, chunk.records.size(), fresh.size());
-  // The fleet may already hold some of these (the node lost our ack): ack them again now.
-  const auto acked = store_.acked_in(node, chunk.first_record_id(), chunk.last_record_id());
   if (!acked.empty()) send_acks(node, f.node_id, acked);
   if (!fresh.empty()) {
     std::vector<radio::StoredReading> recs;
@@ -144,7 +174,10 @@ void BridgeCore::on_ack(const std::string& node, std::uint32_t chunk_id, std::ui
     return;
   }
   ++counters_.acks_received;
-  const auto ids = store_.acknowledge(node, chunk_id, last_record_id, now_ns);
+  std::vector<std::uint32_t> ids;
+  if (!with_store("recording the fleet's ack", true, [&] { ids = store_.acknowledge(node, chunk_id, last_record_id, now_ns); })) {
+    return;  // not acked down: the next republish brings the fleet's ack again
+  }
   if (ids.empty()) {
     ++counters_.acks_ignored;
     return;
@@ -160,7 +193,9 @@ void BridgeCore::tick(std::int64_t now_ns) {
   if (now_ns - last_republish_ns_ >= period_ns / 2) {
     last_republish_ns_ = now_ns;
     std::size_t sent = 0;
-    for (const auto& p : store_.pending(params_.republish_batch * 4)) {
+    std::vector<PendingChunk> pending;
+    with_store("reading the unacknowledged chunks", false, [&] { pending = store_.pending(params_.republish_batch * 4); });
+    for (const auto& p : pending) {
       auto it = published_ns_.find({p.node, p.chunk_id});
       if (it != published_ns_.end() && now_ns - it->second < period_ns) continue;
       if (publish(p.node, p.chunk_id, p.records, now_ns)) ++counters_.data_republished;
@@ -169,7 +204,8 @@ void BridgeCore::tick(std::int64_t now_ns) {
   }
   if (now_ns - last_prune_ns_ > 3600 * kNsPerS) {
     last_prune_ns_ = now_ns;
-    const auto n = store_.prune(now_ns - static_cast<std::int64_t>(params_.retention_s * kNsPerS));
+    std::size_t n = 0;
+    with_store("pruning", true, [&] { n = store_.prune(now_ns - static_cast<std::int64_t>(params_.retention_s * kNsPerS)); });
     if (n > 0) spdlog::info("bridge: pruned {} acknowledged readings older than {} s", n, params_.retention_s);
     for (auto it = published_ns_.begin(); it != published_ns_.end();) {
       it = now_ns - it->second > 10 * period_ns ? published_ns_.erase(it) : std::next(it);

@@ -133,6 +133,9 @@ config::Schema node_sim_schema() {
   s.add_bool("vehicle.require_inverter_on", false,
              "only take power while a TransmitterSample says INVERTER_ON (else any fresh GantryState)");
   s.add_string("store.path", "/var/lib/ipt/node-1.store", "the node's persistent flash (readings, counters)");
+  s.add_string("store.ledger_path", "",
+               "twin only: append every reading the node creates to this file (\"R id taken_s codes\" lines), "
+               "so a test compares the archive with what the node made; \"\" = off");
   s.add_double("store.history_days", 90.0, 0.0, 3650.0, "d", "readings already stored at first start");
   s.add_double("store.interval_s", 21600.0, 60.0, 86400.0, "s", "one soil reading per interval (whole minutes)");
   s.add_double("battery.initial_soc", 0.3, 0.0, 1.0, "", "state of charge at first start");
@@ -259,6 +262,7 @@ int run_node_sim(const cli::Context& ctx) {
   std::mt19937_64 rng(static_cast<std::uint64_t>(cfg.get_int("sim.seed")));
   NodeStore store = NodeStore::open(cfg.get_string("store.path"), node_id, seed,
                                     static_cast<std::uint32_t>(ipt::time::now_ns() / 1000000000), rng);
+  store.set_ledger(cfg.get_string("store.ledger_path"));
   spdlog::info("node-sim: node {} with {} stored readings (next record id {})", node_id,
                store.records().size(), store.next_record_id());
   SimNode node(radio, upload, battery, seed.interval_s, store);

@@ -115,6 +115,39 @@ std::size_t NodeStore::remove_range(std::uint32_t first, std::uint32_t last) {
   return n;
 }
 
+void NodeStore::set_ledger(const std::string& path) {
+  ledger_path_ = path;
+  ledger_last_id_ = 0;
+  if (path.empty()) return;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string key;
+    std::uint32_t id = 0;
+    if (ls >> key >> id && key == "R") ledger_last_id_ = std::max(ledger_last_id_, id);
+  }
+  append_ledger();
+}
+
+void NodeStore::append_ledger() const {
+  if (ledger_path_.empty()) return;
+  std::FILE* f = nullptr;
+  for (auto it = records_.upper_bound(ledger_last_id_); it != records_.end(); ++it) {
+    if (f == nullptr && (f = std::fopen(ledger_path_.c_str(), "a")) == nullptr) {
+      throw std::runtime_error("cannot append to node ledger " + ledger_path_);
+    }
+    const radio::StoredReading& r = it->second;
+    std::fprintf(f, "R %u %u %u %u %u\n", r.record_id, r.taken_time_s, r.codes.vwc, r.codes.temperature,
+                 r.codes.conductivity);
+    ledger_last_id_ = r.record_id;
+  }
+  if (f == nullptr) return;
+  std::fflush(f);
+  ::fsync(fileno(f));
+  std::fclose(f);
+}
+
 void NodeStore::save() const {
   const std::string tmp = path_ + ".tmp";
   {
@@ -136,6 +169,7 @@ void NodeStore::save() const {
   }
   const auto slash = path_.find_last_of('/');
   fsync_path(slash == std::string::npos ? "." : path_.substr(0, slash), O_RDONLY | O_DIRECTORY);
+  append_ledger();
 }
 
 }  // namespace ipt::node_sim

@@ -80,6 +80,7 @@ struct BridgeCounters {
   std::uint64_t acks_received{0};
   std::uint64_t acks_ignored{0};
   std::uint64_t downlinks_sent{0};
+  std::uint64_t store_failures{0};  // store reads/commits that failed (disk full, read-only): nothing kept or acked
 };
 
 class BridgeCore {
@@ -111,6 +112,13 @@ class BridgeCore {
   bool publish(const std::string& node, std::uint32_t chunk_id, const std::vector<radio::StoredReading>& r,
                std::int64_t now_ns);
   void count_bad(const std::string& reason, const std::string& detail);
+  // Runs one store step; a failure (the commit rolled back) is counted and logged, and the caller
+  // drops the frame or ack: unacknowledged, the node sends the data again, and the fleet's ack
+  // comes again with the next republish.
+  // Only a write that succeeds ends a failing spell (reads still work on a full disk).
+  bool with_store(const char* what, bool write, const std::function<void()>& step);
+  bool store_failing_{false};
+  std::map<std::string, std::int64_t> store_warned_ns_;  // per step, for the throttle
 
   BridgeParams params_;
   BridgeStore& store_;

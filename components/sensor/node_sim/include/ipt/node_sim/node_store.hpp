@@ -50,6 +50,12 @@ class NodeStore {
   void save() const;
   const std::string& path() const { return path_; }
 
+  // The twin's ledger (for tests and audits; a real node has none): every reading the node ever
+  // created, appended as the store's own "R ..." line once the store holding it is on disk, so a
+  // kill at any instant loses no line (a restart appends what the store has beyond the ledger's
+  // last id). "" = off. Throws std::runtime_error when the file cannot be read or written.
+  void set_ledger(const std::string& path);
+
  private:
   NodeStore() = default;
   std::string path_;
@@ -60,6 +66,9 @@ class NodeStore {
   double soc_{0.3};
   double vwc_state_{0.25};  // random-walk state of the soil model (not persisted: cosmetic)
   std::map<std::uint32_t, radio::StoredReading> records_;
+  std::string ledger_path_;
+  mutable std::uint32_t ledger_last_id_{0};  // highest record id in the ledger
+  void append_ledger() const;
 };
 
 }  // namespace ipt::node_sim
