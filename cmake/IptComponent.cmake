@@ -17,6 +17,11 @@ function(ipt_gtest name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
+  if(NOT ARG_LABELS)
+    # Every test carries its tier (unit, loop, component, dds, system, ...): `ctest -L unit` must
+    # not skip a suite because it was registered without one.
+    message(FATAL_ERROR "ipt_gtest(${name}): LABELS missing (its tier: unit, loop, component, dds, system, ...)")
+  endif()
   # gtest_discover_tests flattens a property list, so several labels are joined into one word.
   string(REPLACE ";" "," _labels "${ARG_LABELS}")
   gtest_discover_tests(${name}

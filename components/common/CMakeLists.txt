@@ -21,5 +21,9 @@ add_library(ipt_dds STATIC src/dds.cpp)
 target_include_directories(ipt_dds PUBLIC include)
 target_link_libraries(ipt_dds PUBLIC ipt_idl ipt_cli fastrtps fastcdr)
 
+# ipt_dds_bench: `ipt-bench dds-loop`, the project's round trips against a raw Fast DDS echo.
+add_library(ipt_dds_bench STATIC bench/dds_loop.cpp)
+target_link_libraries(ipt_dds_bench PUBLIC ipt_dds)
+
 # ipt-dds-probe: publishes or subscribes one topic per QoS role; the smoke tests drive it.
 ipt_executable(dds-probe SOURCES apps/dds_probe_main.cpp LIBS ipt_dds)

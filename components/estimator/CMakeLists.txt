@@ -29,7 +29,7 @@ if(TARGET ipt_physics)
   target_include_directories(ipt_estimator_bench PUBLIC bench/include)
   target_link_libraries(ipt_estimator_bench PUBLIC ipt_estimator_sim ipt_physics ipt_config
                         PRIVATE nlohmann_json::nlohmann_json)
-  ipt_executable(bench SOURCES bench/main.cpp LIBS ipt_estimator_bench ipt_cli)
+  ipt_executable(bench SOURCES bench/main.cpp LIBS ipt_estimator_bench ipt_dds_bench ipt_cli)
 endif()
 
 # The DDS node (ipt-estimator) is owned by the node teammate.

@@ -1,5 +1,11 @@
 ipt_gtest(test_common_config SOURCES config_test.cpp LIBS ipt_config LABELS unit)
 
+# Every shipped config in deploy/configs/ validates against the schema of the component that reads
+# it (each key exists, types and ranges hold); a config mapped to no component fails.
+add_test(NAME common_shipped_configs_valid
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shipped_configs_test.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR}/deploy/configs)
+set_tests_properties(common_shipped_configs_valid PROPERTIES TIMEOUT 60 LABELS component)
+
 # Every executable in build/bin follows the command-line convention (help, version, 64, 78).
 add_test(NAME cli_convention_all_executables
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_convention_test.sh ${CMAKE_BINARY_DIR}/bin)
@@ -46,3 +52,9 @@ ipt_gtest(test_common_site SOURCES site_test.cpp LIBS ipt_cli LABELS unit)
 add_test(NAME common_site_file_refusals
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/site_file_test.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} 129)
 set_tests_properties(common_site_file_refusals PROPERTIES TIMEOUT 120 LABELS "component")
+
+# Every registered test carries a tier label (unit, loop, component, dds, system, ...), so
+# `tests/run.sh -L unit` selects whole tiers: checked on the build tree's own test list.
+add_test(NAME common_tests_have_tier_labels
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_labels_test.py ${CMAKE_BINARY_DIR})
+set_tests_properties(common_tests_have_tier_labels PROPERTIES TIMEOUT 60 LABELS unit)

@@ -31,10 +31,3 @@ ipt_gtest(test_components_actuator_sensor_dds SOURCES actuator_sensor_dds_test.c
 target_compile_definitions(test_components_actuator_sensor_dds PRIVATE ${IPT_TEST_DEFS})
 add_dependencies(test_components_actuator_sensor_dds ipt-actuator ipt-sensor ipt-fake-grbl ipt-sysfs-feeder)
 
-# The shipped driver configs validate against their executables' schemas.
-add_test(NAME components_driver_configs_valid
-  COMMAND bash -c "set -e; b=${CMAKE_BINARY_DIR}/bin; c=${CMAKE_SOURCE_DIR}/deploy/configs; \
-    for p in actuator:actuator-sim actuator:actuator-grbl fake-grbl:actuator-fake-grbl sensor:sensor-sim \
-             sensor:sensor-hwmon sysfs-feeder:sensor-sysfs-feeder; do \
-      $b/ipt-\${p%%:*} --config $c/\${p#*:}.yaml --print-config > /dev/null || { echo \"invalid: \${p#*:}.yaml\"; exit 1; }; done")
-set_tests_properties(components_driver_configs_valid PROPERTIES TIMEOUT 60 LABELS component)

@@ -25,3 +25,10 @@ foreach(_set default field)
     math(EXPR _port "${_port} + 1")
   endforeach()
 endforeach()
+
+# ipt-bench dds-loop, 50 rounds: every round trip answered, the table printed, nothing left running.
+if(TARGET ipt-bench)
+  add_test(NAME bench_dds_loop_short
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds_loop_smoke_test.sh ${CMAKE_BINARY_DIR}/bin ${_profiles} 147)
+  set_tests_properties(bench_dds_loop_short PROPERTIES TIMEOUT 150 LABELS "bench;dds")
+endif()

@@ -4,11 +4,11 @@
 
 #include <chrono>
 #include <deque>
-#include <mutex>
 
 #include "gantryPubSubTypes.h"
 #include "ipt/actuator/actuator_config.hpp"
 #include "ipt/actuator/gantry_controller.hpp"
+#include "ipt/common/event_queue.hpp"
 #include "ipt/common/service.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
@@ -45,14 +45,15 @@ int run_actuator_node(const cli::StandardOptions& options, const config::Config&
   ipt::dds::Participant participant(options.profiles_path, options.domain_id, "ipt-actuator", options.qos_set);
   ipt::dds::Writer<ipt::msg::GantryStatePubSubType> writer(participant, ipt::dds::topics::kGantryState,
                                                             ipt::dds::roles::kStateWriter);
-  std::mutex mutex;
-  std::deque<Command> inbox;
+  // Commands are handed to this thread, which wakes the moment one arrives (no polling); the
+  // controller and the driver are touched by this thread only.
+  ipt::EventQueue events;
+  std::deque<Command> inbox;  // filled by the queue's handlers, on this thread
   ipt::dds::Reader<ipt::msg::GantryCommandPubSubType> reader(
       participant, ipt::dds::topics::kGantryCommand, ipt::dds::roles::kCommandReader,
       [&](const ipt::msg::GantryCommand& m, const ipt::dds::SampleContext&) {
         if (m.vehicle_id().to_string() != vehicle_id) return;
-        std::lock_guard<std::mutex> lock(mutex);
-        inbox.push_back(from_msg(m));
+        events.post([&inbox, c = from_msg(m)] { inbox.push_back(c); });
       });
 
   auto publish = [&](const GantryStatus& s) {
@@ -86,10 +87,7 @@ int run_actuator_node(const cli::StandardOptions& options, const config::Config&
     watchdog.kick();
     const double now = ipt::time::monotonic_s();
     std::deque<Command> batch;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      batch.swap(inbox);
-    }
+    batch.swap(inbox);
     bool dirty = false;
     const bool silent = !controller.responsive();
     if (silent && !was_silent) spdlog::warn("ipt-actuator: going silent (sim failure knob silent_after_s)");
@@ -115,7 +113,7 @@ int run_actuator_node(const cli::StandardOptions& options, const config::Config&
       publish(s);
       last_publish_s = now;
     }
-    ipt::shutdown::wait_for(10ms);
+    events.run_for(10ms);  // the driver's tick (sim kinematics, GRBL serial); a command wakes it at once
   }
   ipt::service::notify_stopping();
   spdlog::info("ipt-actuator: shutting down");

@@ -2,11 +2,16 @@
 //   ipt-bench align --scenario FILE.yaml [--trials N] [--seed S] [--variants a,b,...] [--json]
 //                   [--trace K] [--per-trial FILE.csv]
 //   ipt-bench update [--seed S] [--particles 1875,100000,1000000] [--seconds T]
+//   ipt-bench dds-loop [--rounds N] [--domain D]   (ipt-sensor and ipt-actuator against a raw echo)
+#include <unistd.h>
+
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "ipt/common/cli.hpp"
+#include "ipt/dds/dds_loop_bench.hpp"
 #include "ipt/estimator/bench/align.hpp"
 #include "ipt/estimator/bench/update.hpp"
 #include "ipt/model/model_factory.hpp"
@@ -50,8 +55,27 @@ int main(int argc, char** argv) {
   u->add_option("--particles", sizes, "Particle counts")->delimiter(',');
   u->add_option("--seconds", seconds, "Measuring time per figure")->check(CLI::Range(0.01, 60.0));
   u->add_option("--model", model_spec, "Signal model spec (ipt::model factory)");
+  ipt::dds::bench::LoopOptions loop;
+  CLI::App* l = app.add_subcommand("dds-loop",
+                                   "Measurement and gantry round trips of ipt-sensor and ipt-actuator against a raw Fast "
+                                   "DDS echo (same types, same QoS roles), in one run");
+  l->fallthrough();  // --domain, --profiles, --qos-set after the subcommand too
+  l->add_option("--rounds", loop.rounds, "Round trips per path")->check(CLI::Range(10, 1000000));
+  l->add_option("--timeout-s", loop.timeout_s, "A later answer counts as lost, s")->check(CLI::Range(0.01, 60.0));
+  std::string echo_vehicle;
+  CLI::App* e = app.add_subcommand("dds-echo", "The raw echo of dds-loop (started by it)");
+  e->fallthrough();
+  e->add_option("--vehicle", echo_vehicle, "Vehicle id it answers")->required();
 
   return prog.run(argc, argv, [&](const ipt::cli::Context& ctx) {
+    if (*l) {
+      loop.bin_dir = std::filesystem::read_symlink("/proc/self/exe").parent_path().string();
+      loop.profiles_path = ctx.options.profiles_path;
+      loop.qos_set = ctx.options.qos_set;
+      loop.domain_id = ctx.options.domain_id;
+      return ipt::dds::bench::run_loop(loop);
+    }
+    if (*e) return ipt::dds::bench::run_echo(ctx.options.profiles_path, ctx.options.qos_set, ctx.options.domain_id, echo_vehicle);
     if (*a) {
       if (scenario_path.empty()) {
         std::cerr << "ipt-bench align: --scenario FILE.yaml is required "

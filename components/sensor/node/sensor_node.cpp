@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "gantryPubSubTypes.h"
+#include "ipt/common/event_queue.hpp"
 #include "ipt/common/service.hpp"
 #include "ipt/common/shutdown.hpp"
 #include "ipt/common/time.hpp"
@@ -48,7 +49,9 @@ int run_sensor_node(const cli::StandardOptions& options, const config::Config& c
   };
   std::optional<Stamped> last_state, prev_state;
   constexpr double kMaxExtrapolation_s = 0.3;
-  std::deque<std::pair<Request, std::int64_t>> inbox;
+  // Requests are handled on this thread the moment they arrive (the queue wakes it), between
+  // samples; the desk is touched by this thread only.
+  ipt::EventQueue events;
   std::unique_ptr<SensorDriver> driver = make_driver(cfg, [&]() -> std::optional<GantryPose> {
     std::lock_guard<std::mutex> lock(mutex);
     if (!last_state) return std::nullopt;
@@ -71,30 +74,6 @@ int run_sensor_node(const cli::StandardOptions& options, const config::Config& c
       participant, ipt::dds::topics::kTransmitterSample, ipt::dds::roles::kStreamWriter);
   ipt::dds::Writer<ipt::msg::MeasurementAnswerPubSubType> answers(
       participant, ipt::dds::topics::kMeasurementAnswer, ipt::dds::roles::kCommandWriter);
-  ipt::dds::Reader<ipt::msg::MeasurementRequestPubSubType> requests(
-      participant, ipt::dds::topics::kMeasurementRequest, ipt::dds::roles::kCommandReader,
-      [&](const ipt::msg::MeasurementRequest& m, const ipt::dds::SampleContext&) {
-        // Other vehicles' requests and the receiver voltage (the bridge's job) are not ours.
-        if (m.vehicle_id().to_string() != vehicle_id || m.kind() != ipt::msg::SIGNAL_INPUT_CURRENT) return;
-        Request r;
-        r.vehicle_id = vehicle_id;
-        r.request_id = m.request_id();
-        r.window_s = m.window_s();
-        r.pose_x_m = m.pose().x_m();
-        r.pose_y_m = m.pose().y_m();
-        std::lock_guard<std::mutex> lock(mutex);
-        inbox.emplace_back(r, ipt::time::now_ns());
-      });
-  ipt::dds::Reader<ipt::msg::GantryStatePubSubType> gantry(
-      participant, ipt::dds::topics::kGantryState, ipt::dds::roles::kStateReader,
-      [&](const ipt::msg::GantryState& m, const ipt::dds::SampleContext&) {
-        if (m.vehicle_id().to_string() != vehicle_id) return;
-        std::lock_guard<std::mutex> lock(mutex);
-        prev_state = last_state;
-        last_state = Stamped{m.pose().x_m(), m.pose().y_m(), m.meta().source_time_ns(),
-                             m.phase() == ipt::msg::GANTRY_MOVING && m.speed_m_s() > 0};
-      });
-
   auto send = [&](const Answer& a) {
     ipt::msg::MeasurementAnswer m;
     m.responder_id(responder_id);
@@ -113,6 +92,33 @@ int run_sensor_node(const cli::StandardOptions& options, const config::Config& c
                   a.sample_count);
   };
 
+  ipt::dds::Reader<ipt::msg::MeasurementRequestPubSubType> requests(
+      participant, ipt::dds::topics::kMeasurementRequest, ipt::dds::roles::kCommandReader,
+      [&](const ipt::msg::MeasurementRequest& m, const ipt::dds::SampleContext&) {
+        // Other vehicles' requests and the receiver voltage (the bridge's job) are not ours.
+        if (m.vehicle_id().to_string() != vehicle_id || m.kind() != ipt::msg::SIGNAL_INPUT_CURRENT) return;
+        Request r;
+        r.vehicle_id = vehicle_id;
+        r.request_id = m.request_id();
+        r.window_s = m.window_s();
+        r.pose_x_m = m.pose().x_m();
+        r.pose_y_m = m.pose().y_m();
+        const std::int64_t arrived_ns = ipt::time::now_ns();
+        events.post([&, r, arrived_ns] {
+          for (const Answer& a : desk.on_request(r, arrived_ns)) send(a);
+        });
+      });
+  ipt::dds::Reader<ipt::msg::GantryStatePubSubType> gantry(
+      participant, ipt::dds::topics::kGantryState, ipt::dds::roles::kStateReader,
+      [&](const ipt::msg::GantryState& m, const ipt::dds::SampleContext&) {
+        if (m.vehicle_id().to_string() != vehicle_id) return;
+        std::lock_guard<std::mutex> lock(mutex);
+        prev_state = last_state;
+        last_state = Stamped{m.pose().x_m(), m.pose().y_m(), m.meta().source_time_ns(),
+                             m.phase() == ipt::msg::GANTRY_MOVING && m.speed_m_s() > 0};
+      });
+
+
   spdlog::info("ipt-sensor: vehicle {} driver {} at {} Hz, domain {}", vehicle_id, driver->name(),
                1.0 / period_s, options.domain_id);
   double last_error_log_s = -1e9;
@@ -123,53 +129,49 @@ int run_sensor_node(const cli::StandardOptions& options, const config::Config& c
   ipt::service::notify_ready(std::string("driver ") + driver->name());
   while (!ipt::shutdown::requested()) {
     watchdog.kick();
-    std::deque<std::pair<Request, std::int64_t>> batch;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      batch.swap(inbox);
-    }
-    for (const auto& [req, arrived_ns] : batch) {
-      for (const Answer& a : desk.on_request(req, arrived_ns)) send(a);
+    if (std::chrono::steady_clock::now() >= next) {
+      const std::int64_t now_ns = ipt::time::now_ns();
+      const Reading r = driver->read(now_ns);
+      if (r.ok) {
+        if (failing) spdlog::info("sensor reading again after {} failed reads", suppressed);
+        failing = false;
+        suppressed = 0;
+        ipt::msg::TransmitterSample s;
+        s.vehicle_id(vehicle_id);
+        s.input_current_a(r.input_current_a);
+        s.input_voltage_v(r.input_voltage_v);
+        s.input_power_w(r.input_current_a * r.input_voltage_v);
+        s.inverter_state(ipt::msg::INVERTER_ON);
+        s.driver(driver->name());
+        samples.write(s, r.time_ns);
+        desk.on_sample(r.input_current_a, r.time_ns);
+      } else {
+        desk.on_failure(r.error);
+        failing = true;
+        const double now_s = ipt::time::monotonic_s();
+        if (now_s - last_error_log_s >= throttle_s) {
+          spdlog::warn("sensor read failed: {}{}", r.error,
+                       suppressed ? fmt::format(" ({} similar suppressed)", suppressed) : "");
+          last_error_log_s = now_s;
+          suppressed = 0;
+        } else {
+          ++suppressed;
+        }
+      }
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s));
+      const auto now = std::chrono::steady_clock::now();
+      if (next < now) next = now;  // overrun: do not try to catch up with a burst
     }
     const std::int64_t now_ns = ipt::time::now_ns();
-    const Reading r = driver->read(now_ns);
-    if (r.ok) {
-      if (failing) spdlog::info("sensor reading again after {} failed reads", suppressed);
-      failing = false;
-      suppressed = 0;
-      ipt::msg::TransmitterSample s;
-      s.vehicle_id(vehicle_id);
-      s.input_current_a(r.input_current_a);
-      s.input_voltage_v(r.input_voltage_v);
-      s.input_power_w(r.input_current_a * r.input_voltage_v);
-      s.inverter_state(ipt::msg::INVERTER_ON);
-      s.driver(driver->name());
-      samples.write(s, r.time_ns);
-      desk.on_sample(r.input_current_a, r.time_ns);
-    } else {
-      desk.on_failure(r.error);
-      failing = true;
-      const double now_s = ipt::time::monotonic_s();
-      if (now_s - last_error_log_s >= throttle_s) {
-        spdlog::warn("sensor read failed: {}{}", r.error,
-                     suppressed ? fmt::format(" ({} similar suppressed)", suppressed) : "");
-        last_error_log_s = now_s;
-        suppressed = 0;
-      } else {
-        ++suppressed;
-      }
+    for (const Answer& a : desk.poll(now_ns)) send(a);
+    // Sleep until the next sample or the earliest window's end, whichever is first; a request
+    // wakes the queue at once. At most 100 ms, so a shutdown is noticed.
+    auto wait = std::min<std::chrono::steady_clock::duration>(next - std::chrono::steady_clock::now(),
+                                                             std::chrono::milliseconds(100));
+    if (const auto end_ns = desk.next_deadline_ns()) {
+      wait = std::min<std::chrono::steady_clock::duration>(wait, std::chrono::nanoseconds(std::max<std::int64_t>(0, *end_ns - now_ns)));
     }
-    for (const Answer& a : desk.poll(ipt::time::now_ns())) send(a);
-    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s));
-    const auto now = std::chrono::steady_clock::now();
-    if (next < now) next = now;  // overrun: do not try to catch up with a burst
-    // Wake in small steps so requests are registered promptly and shutdown is noticed.
-    while (std::chrono::steady_clock::now() < next && !ipt::shutdown::requested()) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now());
-      ipt::shutdown::wait_for(std::min(left, std::chrono::milliseconds(5)));
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!inbox.empty()) break;
-    }
+    events.run_for(std::max<std::chrono::steady_clock::duration>(wait, std::chrono::steady_clock::duration::zero()));
   }
   ipt::service::notify_stopping();
   spdlog::info("ipt-sensor: shutting down");

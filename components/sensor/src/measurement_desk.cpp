@@ -42,6 +42,14 @@ std::vector<Answer> MeasurementDesk::on_request(const Request& req, std::int64_t
   return out;
 }
 
+std::optional<std::int64_t> MeasurementDesk::next_deadline_ns() const {
+  std::optional<std::int64_t> t;
+  for (const Pending& p : pending_) {
+    if (!t || p.end_ns < *t) t = p.end_ns;
+  }
+  return t;
+}
+
 void MeasurementDesk::on_sample(double value, std::int64_t time_ns) {
   for (Pending& p : pending_) {
     if (time_ns >= p.start_ns && time_ns <= p.end_ns) p.values.push_back(value);

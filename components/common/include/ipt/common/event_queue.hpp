@@ -1,6 +1,6 @@
 // Hands work from DDS listener threads to the component's one executor thread, so the state
-// machines never need locks and never run inside a DDS callback. Used by every component whose
-// logic is a state machine driven by DDS samples and a tick (estimator, mission).
+// machines never need locks and never run inside a DDS callback, and the thread wakes the moment
+// work arrives (no polling). Used by every DDS node (estimator, mission, sensor, actuator).
 #pragma once
 
 #include <chrono>
@@ -23,7 +23,8 @@ class EventQueue {
     cv_.notify_one();
   }
   // Runs everything queued, waiting up to `timeout` for the first item.
-  void run_for(std::chrono::milliseconds timeout) {
+  template <class Rep, class Period>
+  void run_for(std::chrono::duration<Rep, Period> timeout) {
     std::deque<std::function<void()>> batch;
     {
       std::unique_lock<std::mutex> lock(mutex_);

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,8 @@ class MeasurementDesk {
   void on_failure(const std::string& error) { last_error_ = error; }
   // Answers whose window closed by now_ns.
   std::vector<Answer> poll(std::int64_t now_ns);
+  // When the earliest pending window closes (ns), so the caller can sleep until then.
+  std::optional<std::int64_t> next_deadline_ns() const;
 
   std::size_t pending() const { return pending_.size(); }
 
