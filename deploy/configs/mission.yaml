@@ -7,7 +7,8 @@ node_id: "node-1"
 # Energy to deliver when the command gives 0 [J] range [0, 100000] J
 target_energy_j: 30
 # Default h prior for the estimator (0,0 = the estimator's own) [m] range [0, 0.5] m
-# The simulated rig's coil spacing is known (the sensor twin's plant.distal_m): a 2D filter at h.
+# The simulated rig's coil spacing is known (the sensor twin's plant.distal_m): the estimator's
+# continuous-h filter takes it as h +- filter.known_distal_uncertainty_m (deploy/configs/estimator.yaml).
 # A range (e.g. 0.16 .. 0.30) makes the estimator search h as well (Section 2.2.3).
 distal_min_m: 0.2
 # Upper end of the default h prior [m] range [0, 0.5] m
