@@ -13,6 +13,12 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_compile_options(-Wall -Wextra)
 
 option(IPT_BUILD_TESTS "Build the tests" ON)
+# tests/sanitize.sh builds a second tree with this on and runs the unit, loop and component tiers.
+option(IPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(IPT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)
@@ -33,7 +39,8 @@ include(IptComponent)
 
 add_subdirectory(idl)
 
-# Components, in dependency order. Each folder owns its own CMakeLists.txt.
+# Components, in dependency order. Each folder owns its own CMakeLists.txt (a missing one is an
+# error, never a component silently left out).
 foreach(dir
     components/common
     components/physics
@@ -43,9 +50,7 @@ foreach(dir
     components/mission
     components/fleet
     components/launch)
-  if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
 
 if(IPT_BUILD_TESTS)

@@ -2,6 +2,26 @@
 
 namespace ipt::fleet {
 
+// The fleet core's mirrors of the IDL enums (records.hpp) are the generated values.
+static_assert(wire::kGantryUnknown == ipt::msg::GANTRY_UNKNOWN && wire::kGantrySettled == ipt::msg::GANTRY_SETTLED &&
+              wire::kGantryMoving == ipt::msg::GANTRY_MOVING && wire::kGantryHoming == ipt::msg::GANTRY_HOMING &&
+              wire::kGantryFault == ipt::msg::GANTRY_FAULT);
+static_assert(wire::kCommandNone == ipt::msg::COMMAND_NONE && wire::kCommandAccepted == ipt::msg::COMMAND_ACCEPTED &&
+              wire::kCommandCompleted == ipt::msg::COMMAND_COMPLETED &&
+              wire::kCommandRefused == ipt::msg::COMMAND_REFUSED && wire::kCommandFailed == ipt::msg::COMMAND_FAILED &&
+              wire::kCommandCancelled == ipt::msg::COMMAND_CANCELLED);
+static_assert(wire::kRunIdle == ipt::msg::ALIGNMENT_IDLE && wire::kRunRunning == ipt::msg::ALIGNMENT_RUNNING &&
+              wire::kRunConverged == ipt::msg::ALIGNMENT_CONVERGED && wire::kRunFailed == ipt::msg::ALIGNMENT_FAILED &&
+              wire::kRunCancelled == ipt::msg::ALIGNMENT_CANCELLED);
+static_assert(static_cast<int>(Phase::kIdle) == ipt::msg::MISSION_IDLE &&
+              static_cast<int>(Phase::kAligning) == ipt::msg::MISSION_ALIGNING &&
+              static_cast<int>(Phase::kCharging) == ipt::msg::MISSION_CHARGING &&
+              static_cast<int>(Phase::kCollecting) == ipt::msg::MISSION_COLLECTING &&
+              static_cast<int>(Phase::kCharacterizing) == ipt::msg::MISSION_CHARACTERIZING &&
+              static_cast<int>(Phase::kDone) == ipt::msg::MISSION_DONE &&
+              static_cast<int>(Phase::kFailed) == ipt::msg::MISSION_FAILED &&
+              static_cast<int>(Phase::kAborted) == ipt::msg::MISSION_ABORTED);
+
 MissionUpdate to_record(const ipt::msg::MissionStatus& s) {
   MissionUpdate m;
   m.vehicle_id = s.vehicle_id().to_string();

@@ -10,15 +10,7 @@
 namespace ipt::fleet {
 
 namespace {
-constexpr int kGantrySettled = 1;
-constexpr int kGantryMoving = 2;
-constexpr int kGantryFault = 4;
-constexpr int kCommandAccepted = 1;
-constexpr int kCommandCompleted = 2;
-constexpr int kCommandRefused = 3;
-constexpr int kRunRunning = 1;
-constexpr int kRunConverged = 2;
-constexpr int kRunFailed = 3;
+using namespace wire;  // the IDL enum values (records.hpp; checked against the generated types)
 constexpr double kIQuiescentA = 0.2;
 constexpr double kICoupledA = 1.0;
 constexpr std::int64_t kNsPerS = 1000000000LL;
@@ -442,7 +434,7 @@ void FleetSim::publish_gantry(Vehicle& v, int phase, std::int64_t now_ns, Sink& 
   if (phase == kGantryFault) {
     g.fault_code = 1;
     g.fault_text = "ALARM:1 hard limit triggered";
-    g.command_result = 4;  // COMMAND_FAILED
+    g.command_result = kCommandFailed;
   }
   sink.publish(g);
   v.next_gantry_s = t_s(now_ns) + (phase == kGantryMoving ? p_.gantry_move_period_s : p_.gantry_rest_period_s);

@@ -30,6 +30,16 @@ bool phase_terminal(Phase p);
 // Parses "DONE"/"done"; returns false on an unknown name.
 bool parse_phase(const std::string& name, Phase& out);
 
+// The IDL enums the fleet core needs, mirrored as ints so the core stays free of generated and DDS
+// headers; dds_adapter.cpp static_asserts every value against the generated types, so a change
+// in idl/ that is not made here fails the build.
+namespace wire {
+constexpr int kGantryUnknown = 0, kGantrySettled = 1, kGantryMoving = 2, kGantryHoming = 3, kGantryFault = 4;
+constexpr int kCommandNone = 0, kCommandAccepted = 1, kCommandCompleted = 2, kCommandRefused = 3, kCommandFailed = 4,
+              kCommandCancelled = 5;
+constexpr int kRunIdle = 0, kRunRunning = 1, kRunConverged = 2, kRunFailed = 3, kRunCancelled = 4;
+}  // namespace wire
+
 // Mirrors ipt::msg::GantryPhase.
 const char* gantry_phase_name(int phase);
 // Mirrors ipt::msg::AlignmentRunState.
