@@ -14,10 +14,7 @@ command -v sqlite3 >/dev/null || { echo "SKIP: sqlite3 not installed"; exit 77; 
 FIELD_WORK=$(mktemp -d /tmp/ipt-field-bridge-disk-full-XXXXXX)
 source "$here/lib.sh"
 W=$FIELD_WORK
-mkdir "$W/disk"
-mount -t tmpfs -o size=4m tmpfs "$W/disk" || { echo "SKIP: cannot mount a tmpfs here"; rm -rf "$W"; exit 77; }
-trap 'field_cleanup; umount "$W/disk" 2>/dev/null; rm -rf "$W"' EXIT
-trap 'exit 1' INT TERM
+field_small_disk "$W"
 common=(--profiles "$profiles" --domain "$domain")
 fail() { field_log "FAIL: $*"; tail -n 15 "$W"/*.log >&2; echo "bridge disk full: FAIL"; exit 1; }
 

@@ -38,6 +38,16 @@ field_cleanup() {
   wait 2>/dev/null
 }
 
+# field_small_disk DIR: a 4 MB tmpfs on DIR/disk (root) for the full-disk tests; the EXIT trap
+# stops the test's processes, unmounts it and removes DIR. Exits 77 (skip) where it cannot mount.
+field_small_disk() {
+  local w=$1
+  mkdir "$w/disk"
+  mount -t tmpfs -o size=4m tmpfs "$w/disk" || { echo "SKIP: cannot mount a tmpfs here"; rm -rf "$w"; exit 77; }
+  trap "field_cleanup; umount '$w/disk' 2>/dev/null; rm -rf '$w'" EXIT
+  trap 'exit 1' INT TERM
+}
+
 # field_wait TIMEOUT_S CMD...: polls CMD every 0.5 s until it succeeds; 1 on timeout.
 field_wait() {
   local timeout=$1; shift

@@ -56,8 +56,8 @@ run_case() {
     *) sys_check "$how/$phase: ended DONE, FAILED or PARTIAL (got '$phase_out')" false ;;
   esac
   # The next mission starts with every component up again (a frozen one is thawed or restarted).
-  [ "$how" = freeze ] && sleep $((20 - ($(date +%s) - fault_s) > 0 ? 20 - ($(date +%s) - fault_s) : 0))
-  local i
+  local i left_s=$((fault_s + 20 - $(date +%s)))
+  [ "$how" = freeze ] && [ "$left_s" -gt 0 ] && sleep "$left_s"
   for i in $(seq 1 100); do
     p=$(pid_of "$who")
     [ -n "$p" ] && kill -0 "$p" 2>/dev/null && [ "$(ps -o stat= -p "$p" | cut -c1)" != T ] && break
@@ -73,7 +73,8 @@ run_case freeze "$freeze_phase"
 
 # No later mission is poisoned by an earlier fault, and it takes what was left.
 sys_mission recharge --timeout 150
-outcomes+=("clean: $(json_str phase)${RESULT:+ $(json_str error_text)}, node holds $(stored)")
+error=$(json_str error_text)
+outcomes+=("clean: $(json_str phase)${error:+ ($error)}, node holds $(stored)")
 sys_check "a clean mission after the faults ends DONE ($(json_str phase): $(json_str error_text))" [ "$(json_str phase)" = DONE ]
 for line in "${outcomes[@]}"; do sys_log "outcome $who $line"; done
 

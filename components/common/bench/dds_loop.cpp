@@ -43,7 +43,7 @@ class Child {
     }
   }
   ~Child() {
-    if (pid_ <= 0) return;
+    if (pid_ <= 0 || reaped_) return;
     ::kill(pid_, SIGTERM);
     for (int i = 0; i < 500; ++i) {
       if (::waitpid(pid_, nullptr, WNOHANG) == pid_) return;
@@ -54,11 +54,17 @@ class Child {
   }
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
-  bool alive() const { return pid_ > 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+  // Reaps the child if it has exited (the destructor then has nothing to stop).
+  bool alive() {
+    if (pid_ <= 0 || reaped_) return false;
+    if (::waitpid(pid_, nullptr, WNOHANG) == pid_) reaped_ = true;
+    return !reaped_;
+  }
 
  private:
   std::string name_;
   pid_t pid_{-1};
+  bool reaped_{false};
 };
 
 // Answers arriving on DDS listener threads, waited for by request id.
